@@ -1,0 +1,62 @@
+# SPDX-License-Identifier: MIT
+cmake_minimum_required(VERSION 3.25)
+project(admix VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+# No -ffast-math: bit-identical results across thread counts and NaN checks need IEEE semantics.
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+option(ADMIX_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(ADMIX_NATIVE "Tune for the build machine (-march=native)" OFF)
+
+# Warnings for our own targets only (third-party headers are SYSTEM includes).
+add_library(admix_warnings INTERFACE)
+target_compile_options(admix_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local)
+if(ADMIX_NATIVE)
+  target_compile_options(admix_warnings INTERFACE -march=native)
+endif()
+
+# ---- dependencies (Debian 12 packages, see scripts/setup.sh) ----
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(PkgConfig REQUIRED)
+find_package(Threads REQUIRED)
+
+# libsundials-dev pulls in the MPI build of HDF5 too; we want the serial C++ API.
+set(HDF5_PREFER_PARALLEL OFF)
+find_package(HDF5 REQUIRED COMPONENTS C CXX)
+if(HDF5_IS_PARALLEL)
+  message(FATAL_ERROR "CMake found a parallel (MPI) HDF5 at ${HDF5_INCLUDE_DIRS}; admix needs the serial "
+                      "build (libhdf5-dev). Set HDF5_DIR or HDF5_ROOT to the serial installation.")
+endif()
+
+find_package(SUNDIALS 6 REQUIRED CONFIG)
+find_package(GSL REQUIRED)
+find_package(fmt REQUIRED)
+pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
+find_package(CLI11 REQUIRED)
+
+# Header-only packages without CMake configs.
+find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
+find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
+
+# The plain data records through which the stages talk (DESIGN.md §2).
+add_library(admix_records INTERFACE)
+target_include_directories(admix_records INTERFACE ${CMAKE_SOURCE_DIR})
+
+add_subdirectory(dem_micro)
+add_subdirectory(kernels_fit)
+add_subdirectory(pbm_macro)
+add_subdirectory(pipeline)
+
+if(ADMIX_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,95 @@
+// SPDX-License-Identifier: MIT
+// The contact law of admix, in one place (DESIGN.md §3): JKR normal force with displacement-
+// controlled hysteresis (Johnson, Kendall & Roberts 1971), EDEM/LIGGGHTS viscous damping,
+// Mindlin no-slip tangential spring with the adhesion-aware Coulomb limit (Thornton 1991), and
+// constant directional rolling torque (Zhou et al. 1999). SI units throughout.
+//
+// Conventions (the engine relies on them):
+//   * n is the unit normal pointing from body i to body j; delta = R_i + R_j - |x_j - x_i|
+//     is the overlap (positive when the surfaces interpenetrate).
+//   * v_rel is the velocity of j relative to i at the contact point,
+//     v_rel = (v_j + w_j x r_j) - (v_i + w_i x r_i), r_k = contact point - x_k.
+//   * omega_rel = w_i - w_j.
+//   * The result is the force on i (j receives its negative, applied at the same point) and the
+//     rolling torque on i (j receives its negative). F_ne > 0 is repulsive.
+//   * Walls: R* = R_particle, m* = m_particle, and the wall's own material in the pair.
+#pragma once
+
+#include <Eigen/Core>
+
+namespace admix::dem {
+
+using Vec3 = Eigen::Vector3d;
+
+// Material of one species or wall (validated by the caller's config layer and by make_pair_material).
+struct Material {
+  double youngs_modulus = 1e8;  // E, Pa
+  double poisson_ratio = 0.3;   // nu, in (-1, 0.5)
+  double restitution = 0.5;     // e, in (0, 1]
+  double sliding_friction = 0.5;  // mu_s >= 0
+  double rolling_friction = 0.0;  // mu_r >= 0 (dimensionless, multiplies R*)
+};
+
+// Per species pair, derived once (STYLE.md "derive and validate once").
+struct PairMaterial {
+  double E_star = 0.0;  // 1/E* = (1-nu_i^2)/E_i + (1-nu_j^2)/E_j
+  double G_star = 0.0;  // 1/G* = 2(2-nu_i)(1+nu_i)/E_i + 2(2-nu_j)(1+nu_j)/E_j
+  double gamma = 0.0;   // work of adhesion Gamma_ij, J/m^2 (= 2 x LAMMPS's per-surface gamma)
+  double beta = 0.0;    // ln e / sqrt(ln^2 e + pi^2), <= 0
+  double mu_s = 0.0;
+  double mu_r = 0.0;
+};
+
+// Pair restitution and friction are the arithmetic means of the two materials unless the
+// config gives them per pair (the caller then overwrites the fields).
+PairMaterial make_pair_material(const Material& i, const Material& j, double gamma_ij);
+
+// Per contact geometry scale: depends on R* of the touching (sub-)spheres and m* of the bodies.
+struct ContactScale {
+  double R_star = 0.0;
+  double m_star = 0.0;
+  double a0 = 0.0;       // a0^3 = 9 pi Gamma R*^2 / (2 E*)   (0 when Gamma = 0)
+  double F_C = 0.0;      // 1.5 pi Gamma R*
+  double delta_C = 0.0;  // a0^2 / (2 6^(1/3) R*): the contact breaks at delta <= -delta_C
+};
+ContactScale make_contact_scale(const PairMaterial& pm, double R_star, double m_star);
+
+// Persistent per-contact state (the hysteresis is explicit here, as LAMMPS's touch flag).
+struct ContactHistory {
+  Vec3 xi = Vec3::Zero();  // Mindlin tangential displacement, in the current tangent plane
+  double a = 0.0;          // contact radius of the last step (warm start of the JKR solve)
+  bool touching = false;   // true from first touch until delta <= -delta_C
+};
+
+struct ContactKinematics {
+  double delta = 0.0;
+  Vec3 n = Vec3::UnitZ();
+  Vec3 v_rel = Vec3::Zero();
+  Vec3 omega_rel = Vec3::Zero();
+};
+
+struct ContactResult {
+  Vec3 force_on_i = Vec3::Zero();
+  Vec3 rolling_torque_on_i = Vec3::Zero();
+  double F_ne = 0.0;     // elastic normal force (JKR or Hertz), > 0 repulsive
+  double a = 0.0;        // contact radius
+  bool active = false;   // false: no force, and history.touching is false
+};
+
+// JKR normal law on its own, for tests, tables and energy bookkeeping.
+// Contact radius a(delta) on the stable (a >= a_min) branch; solved in closed form / safeguarded.
+double jkr_contact_radius(const PairMaterial& pm, const ContactScale& cs, double delta, double a_guess);
+// F_ne(a) = 4 E* a^3 / (3 R*) - sqrt(8 pi Gamma E* a^3)
+double jkr_force(const PairMaterial& pm, const ContactScale& cs, double a);
+// delta(a) = a^2 / R* - sqrt(2 pi Gamma a / E*)
+double jkr_overlap(const PairMaterial& pm, const ContactScale& cs, double a);
+// Elastic + surface energy stored in an attached contact at overlap delta, zero at separation
+// (delta = -delta_C); its derivative dU/d delta equals jkr_force on the attached branch.
+double jkr_energy(const PairMaterial& pm, const ContactScale& cs, double delta);
+
+// The whole law for one step. dt is the time step (for the incremental tangential spring).
+// Updates history; returns zero force and clears history when the contact is not active.
+ContactResult evaluate_contact(const PairMaterial& pm, const ContactScale& cs,
+                               const ContactKinematics& k, double dt, ContactHistory& history);
+
+}  // namespace admix::dem

@@ -1,0 +1,17 @@
+# SPDX-License-Identifier: MIT
+# The edge of the program: configs, HDF5, VTK, plots and the command line (DESIGN.md §2).
+file(GLOB_RECURSE ADMIX_PIPELINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(FILTER ADMIX_PIPELINE_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
+add_library(admix_pipeline STATIC ${ADMIX_PIPELINE_SOURCES})
+target_include_directories(admix_pipeline PUBLIC ${CMAKE_SOURCE_DIR})
+target_include_directories(admix_pipeline SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(admix_pipeline PUBLIC ${HDF5_DEFINITIONS}
+  ADMIX_SOURCE_DIR="${CMAKE_SOURCE_DIR}" ADMIX_VERSION="${PROJECT_VERSION}")
+target_link_libraries(admix_pipeline
+  PUBLIC admix_dem_micro admix_kernels_fit admix_pbm_macro ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES}
+         PkgConfig::TOMLPP CLI11::CLI11 fmt::fmt
+  PRIVATE admix_warnings)
+
+add_executable(admix main.cpp)
+target_link_libraries(admix PRIVATE admix_pipeline admix_warnings)
+set_target_properties(admix PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -1,0 +1,44 @@
+// SPDX-License-Identifier: MIT
+// The per-impact record: what dem_micro's impact scene produces and kernels_fit consumes
+// (DESIGN.md §5 "Impact test", §7). Plain data, SI units, no behaviour.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace admix::records {
+
+// Version of the on-disk impact table layout; readers refuse other versions.
+inline constexpr int kImpactTableVersion = 1;
+
+struct ImpactRecord {
+  // What was simulated.
+  int carrier_id = 0;               // index in the carrier set (0 for a single sphere target)
+  std::string carrier_name;         // e.g. "sphere", "factorial_D2_D3_0"
+  double speed_m_s = 0.0;           // impact speed V
+  std::array<double, 3> direction{0.0, 0.0, -1.0};  // unit vector of the agglomerate's velocity
+  std::uint64_t seed = 0;           // per-impact seed = f(master seed, impact index)
+  int n_primaries = 0;              // N_0, primaries in the agglomerate
+  double primary_diameter_m = 0.0;  // D
+  double collision_number = 0.0;    // Delta = rho D^(5/3) E^(2/3) V^2 / Gamma^(5/3) (Moreno-Atanasio & Ghadiri 2006)
+  double gamma_ratio = 1.0;         // Gamma_fc / Gamma_ff (carrier-drug over drug-drug work of adhesion)
+  std::vector<double> carrier_descriptors;  // shape descriptors of the carrier (see descriptor_names)
+  std::vector<std::string> descriptor_names;
+
+  // What came out (DESIGN.md §6).
+  double damage_ratio = 0.0;            // (C_0 - C) / C_0
+  int n_captured = 0;                   // primaries attached to the carrier, directly or via a chain
+  double capture_ratio = 0.0;           // n_captured / N_0
+  double largest_fragment_fraction = 0.0;  // N_frag / N_0 of the largest free or attached fragment
+  int n_fragments = 0;                  // connected components of the drug-drug contact graph
+  std::vector<int> fragment_sizes;      // sizes (primary counts) of all fragments, descending
+  int n_dbscan_clusters = 0;            // DBSCAN, eps = one primary diameter, MinPts = 5
+  double normalised_peak_size = 1.0;    // engaged carrier segment volume / same for a sphere
+  double max_overlap_m = 0.0;
+  double wall_s = 0.0;
+  std::int64_t steps = 0;
+};
+
+}  // namespace admix::records
