@@ -1,15 +1,31 @@
 # SPDX-License-Identifier: MIT
-# One GoogleTest executable per stage; each globs its own folder, which mirrors the source tree.
+# GoogleTest. The test tree mirrors the sources: tests/<stage>/[<part>/]test_<name>.cpp.
+# Each test file is its own executable linked to the library it tests (admix_<stage>_<part>
+# for dem_micro's parts, admix_<stage> otherwise), so one part's tests build without the rest.
 find_package(GTest REQUIRED)
 include(GoogleTest)
-foreach(stage dem_micro kernels_fit pbm_macro pipeline)
-  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/*.cpp)
-  if(NOT sources)
-    continue()
+
+file(GLOB_RECURSE test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/test_*.cpp)
+foreach(src ${test_sources})
+  file(RELATIVE_PATH rel ${CMAKE_CURRENT_SOURCE_DIR} ${src})
+  string(REGEX REPLACE "\\.cpp$" "" rel_noext ${rel})
+  string(REPLACE "/" "_" name ${rel_noext})
+  string(REPLACE "/" ";" parts ${rel})
+  list(GET parts 0 stage)
+  list(LENGTH parts depth)
+  set(lib admix_${stage})
+  if(depth GREATER 2)
+    list(GET parts 1 part)
+    if(TARGET admix_dem_${part} AND stage STREQUAL "dem_micro")
+      set(lib admix_dem_${part})
+    endif()
   endif()
-  add_executable(test_${stage} ${sources})
-  target_link_libraries(test_${stage} PRIVATE admix_${stage} GTest::gtest_main admix_warnings)
-  target_compile_definitions(test_${stage} PRIVATE ADMIX_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-                                                   ADMIX_BINARY_DIR="${CMAKE_BINARY_DIR}")
-  gtest_discover_tests(test_${stage} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # Helpers shared by the tests of one folder: tests/<stage>/.../*_support.cpp
+  get_filename_component(dir ${src} DIRECTORY)
+  file(GLOB support CONFIGURE_DEPENDS ${dir}/*_support.cpp)
+  add_executable(${name} ${src} ${support})
+  target_link_libraries(${name} PRIVATE ${lib} GTest::gtest_main GTest::gmock admix_warnings)
+  target_compile_definitions(${name} PRIVATE ADMIX_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                                             ADMIX_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endforeach()
