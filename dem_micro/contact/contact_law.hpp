@@ -3,6 +3,8 @@
 // controlled hysteresis (Johnson, Kendall & Roberts 1971), EDEM/LIGGGHTS viscous damping,
 // Mindlin no-slip tangential spring with the adhesion-aware Coulomb limit (Thornton 1991), and
 // constant directional rolling torque (Zhou et al. 1999). SI units throughout.
+// Implementation: material.cpp (pair properties, validation), jkr_normal.cpp (the JKR curves),
+// contact_law.cpp (the per-step law: damping, tangential, rolling).
 //
 // Conventions (the engine relies on them):
 //   * n is the unit normal pointing from body i to body j; delta = R_i + R_j - |x_j - x_i|
@@ -30,6 +32,10 @@ struct Material {
   double rolling_friction = 0.0;  // mu_r >= 0 (dimensionless, multiplies R*)
 };
 
+// Throws std::invalid_argument naming the offending value: E <= 0, nu outside (-1, 0.5),
+// e outside (0, 1], mu_s < 0, mu_r < 0 (NaN fails every check).
+void validate_material(const Material& m);
+
 // Per species pair, derived once (STYLE.md "derive and validate once").
 struct PairMaterial {
   double E_star = 0.0;  // 1/E* = (1-nu_i^2)/E_i + (1-nu_j^2)/E_j
@@ -41,8 +47,11 @@ struct PairMaterial {
 };
 
 // Pair restitution and friction are the arithmetic means of the two materials unless the
-// config gives them per pair (the caller then overwrites the fields).
+// config gives them per pair (the caller then overwrites the fields; beta_from_restitution
+// gives beta for a pair restitution). Validates both materials and gamma_ij >= 0.
 PairMaterial make_pair_material(const Material& i, const Material& j, double gamma_ij);
+// beta = ln e / sqrt(ln^2 e + pi^2); throws std::invalid_argument for e outside (0, 1].
+double beta_from_restitution(double e);
 
 // Per contact geometry scale: depends on R* of the touching (sub-)spheres and m* of the bodies.
 struct ContactScale {
@@ -51,7 +60,9 @@ struct ContactScale {
   double a0 = 0.0;       // a0^3 = 9 pi Gamma R*^2 / (2 E*)   (0 when Gamma = 0)
   double F_C = 0.0;      // 1.5 pi Gamma R*
   double delta_C = 0.0;  // a0^2 / (2 6^(1/3) R*): the contact breaks at delta <= -delta_C
+  double a_min = 0.0;    // contact radius at delta = -delta_C: a0 / 6^(2/3)
 };
+// Throws std::invalid_argument unless R_star > 0 and m_star > 0 (both finite).
 ContactScale make_contact_scale(const PairMaterial& pm, double R_star, double m_star);
 
 // Persistent per-contact state (the hysteresis is explicit here, as LAMMPS's touch flag).
@@ -72,12 +83,17 @@ struct ContactResult {
   Vec3 force_on_i = Vec3::Zero();
   Vec3 rolling_torque_on_i = Vec3::Zero();
   double F_ne = 0.0;     // elastic normal force (JKR or Hertz), > 0 repulsive
+  double F_nd = 0.0;     // normal dashpot force, > 0 repulsive (so F_ne + F_nd is the normal force on j along n)
   double a = 0.0;        // contact radius
   bool active = false;   // false: no force, and history.touching is false
+  bool sliding = false;  // the Coulomb limit capped the tangential force this step
 };
 
 // JKR normal law on its own, for tests, tables and energy bookkeeping.
-// Contact radius a(delta) on the stable (a >= a_min) branch; solved in closed form / safeguarded.
+// Contact radius a(delta) on the stable (a >= a_min) branch: a safeguarded Newton iteration on
+// the quartic in sqrt(a) from a_guess (at most a few steps), falling back to its closed-form
+// (Ferrari) root when a_guess <= 0 or Newton does not converge quickly. For delta <= -delta_C it
+// returns a_min; with Gamma = 0 it is the Hertz radius sqrt(R* max(delta, 0)).
 double jkr_contact_radius(const PairMaterial& pm, const ContactScale& cs, double delta, double a_guess);
 // F_ne(a) = 4 E* a^3 / (3 R*) - sqrt(8 pi Gamma E* a^3)
 double jkr_force(const PairMaterial& pm, const ContactScale& cs, double a);
@@ -85,9 +101,11 @@ double jkr_force(const PairMaterial& pm, const ContactScale& cs, double a);
 double jkr_overlap(const PairMaterial& pm, const ContactScale& cs, double a);
 // Elastic + surface energy stored in an attached contact at overlap delta, zero at separation
 // (delta = -delta_C); its derivative dU/d delta equals jkr_force on the attached branch.
+// Zero for delta <= -delta_C. With Gamma = 0: U = (8/15) E* sqrt(R*) delta^(5/2).
 double jkr_energy(const PairMaterial& pm, const ContactScale& cs, double delta);
 
-// The whole law for one step. dt is the time step (for the incremental tangential spring).
+// The whole law for one step. dt is the time step (for the incremental tangential spring and the
+// rolling-torque switch-off threshold, see contact_law.cpp).
 // Updates history; returns zero force and clears history when the contact is not active.
 ContactResult evaluate_contact(const PairMaterial& pm, const ContactScale& cs,
                                const ContactKinematics& k, double dt, ContactHistory& history);
