@@ -1,0 +1,94 @@
+// SPDX-License-Identifier: MIT
+// Verlet neighbour list built from a hierarchical grid (Ogarko & Luding 2012, Comput. Phys.
+// Commun. 183, 931; DESIGN.md §3 "Neighbour search"). Radii are grouped into size levels whose
+// largest radius is at most twice the smallest; level L has cubic cells of edge
+// h_L = 2 r_max(L) + skin. A particle searches the 27 cells around it in its own level and in every
+// larger level (a small particle looks for large ones, never the reverse), so each pair is found
+// once and no fine ever scans a stencil sized by the carrier. Occupied cells live in a hash table
+// (memory grows with the particle count, not with the domain), and a level with only a few
+// particles is scanned directly.
+//
+// A pair is owned by the particle that found it (the smaller level, or the lower index within a
+// level); that rule is stable, so the list is stored per owner (CSR), partners in ascending index,
+// and contact history is carried across rebuilds by merging the old and new partner lists of each
+// owner. Adhesive contacts still touching at a rebuild are kept even if their gap exceeds the skin.
+#pragma once
+
+#include "dem_micro/contact/contact_law.hpp"
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace admix::dem {
+
+// Per-particle flags (bit set).
+enum ParticleFlag : std::uint8_t {
+  kFrozen = 1u,    // not integrated; pairs of two frozen particles are not listed
+  kRemoved = 2u,   // out of the simulation (e.g. left a bounded domain): not listed, not integrated
+};
+
+struct NeighborInput {
+  std::span<const Vec3> position;
+  std::span<const double> radius;
+  std::span<const std::uint8_t> flags;
+  double skin = 0.0;
+};
+
+class NeighborList {
+ public:
+  // Size levels from the set of radii that particles may have (call once, before build).
+  void set_levels(std::vector<double> radii, double skin);
+
+  // Rebuild from positions; carries history of pairs present before (matched by particle index,
+  // which is the stable particle id), keeps touching pairs whatever their gap.
+  void build(const NeighborInput& in);
+
+  // Pair k: owner[k] (i) and partner[k] (j); pairs of owner i are offsets[i] .. offsets[i+1]-1.
+  std::vector<int> offsets;
+  std::vector<int> owner;
+  std::vector<int> partner;
+  std::vector<ContactHistory> history;
+
+  // Incidence of each particle in ascending pair order (entry = 2 k + role, role 0 = owner,
+  // 1 = partner); built on demand for the deterministic parallel reduction.
+  void build_incidence(std::size_t n_particles);
+  std::vector<int> incidence_offsets;
+  std::vector<int> incidence;
+
+  [[nodiscard]] std::size_t size() const { return partner.size(); }
+  [[nodiscard]] int n_levels() const { return static_cast<int>(level_rmax_.size()); }
+  // Occupied cells in all grids after the last build (the grids' memory scale).
+  [[nodiscard]] std::size_t grid_cells() const { return grid_cells_; }
+  [[nodiscard]] std::size_t hash_slots() const { return hash_slots_; }
+
+ private:
+  struct Grid {
+    double h = 0.0;
+    Vec3 origin = Vec3::Zero();
+    std::int64_t dims[3] = {1, 1, 1};
+    bool direct = false;              // few members: scan them all
+    std::vector<int> members;         // particle indices of this level (sorted by cell when gridded)
+    std::vector<std::uint64_t> keys;  // hash table: packed cell key, kEmpty when free
+    std::vector<int> start;
+    std::vector<int> count;
+    std::uint64_t mask = 0;
+  };
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
+
+  int level_of(double r) const;
+  void build_grid(Grid& g, const NeighborInput& in) const;
+  template <class Visit>
+  void visit_cell(const Grid& g, std::int64_t ix, std::int64_t iy, std::int64_t iz, Visit&& visit) const;
+
+  std::vector<double> level_rmax_;
+  std::vector<double> level_rmin_;
+  std::vector<Grid> grids_;
+  std::vector<int> particle_level_;
+  std::size_t grid_cells_ = 0;
+  std::size_t hash_slots_ = 0;
+  // scratch
+  std::vector<int> scratch_partners_;
+};
+
+}  // namespace admix::dem

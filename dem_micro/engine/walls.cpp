@@ -1,0 +1,85 @@
+// SPDX-License-Identifier: MIT
+// Wall geometry and prescribed motion (DESIGN.md §3 "Walls").
+#include "dem_micro/engine/walls.hpp"
+
+#include "dem_micro/engine/species.hpp"
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace admix::dem {
+
+void validate_wall(const WallDef& w) {
+  const std::string what = "wall '" + w.name + "'";
+  if (!(w.direction.norm() > 0.0) || !w.direction.allFinite())
+    throw std::invalid_argument(what + ": direction (normal or axis) must be a finite non-zero vector");
+  if (!w.point.allFinite()) throw std::invalid_argument(what + ": point must be finite");
+  if (w.kind != WallKind::Plane && !(w.radius > 0.0 && std::isfinite(w.radius)))
+    throw std::invalid_argument(what + ": cylinder radius must be > 0 (got " + std::to_string(w.radius) + ")");
+  if (!(w.motion.frequency.minCoeff() >= 0.0) || !w.motion.amplitude.allFinite() || !w.motion.velocity.allFinite())
+    throw std::invalid_argument(what + ": vibration frequencies must be >= 0 and the motion finite");
+  if (w.motion.angular_velocity != 0.0 && !(w.motion.rotation_axis.norm() > 0.0))
+    throw std::invalid_argument(what + ": a rotating wall needs a non-zero rotation axis");
+  validate_material_named(w.material, w.work_of_adhesion, what);
+}
+
+WallState wall_state(const WallDef& w, double t) {
+  const WallMotion& m = w.motion;
+  const double two_pi = 2.0 * std::numbers::pi;
+  Vec3 shift = m.velocity * t;
+  Vec3 vel = m.velocity;
+  for (int a = 0; a < 3; ++a) {
+    if (m.amplitude[a] == 0.0) continue;
+    const double arg = two_pi * m.frequency[a] * t + m.phase[a];
+    shift[a] += m.amplitude[a] * (std::sin(arg) - std::sin(m.phase[a]));
+    vel[a] += m.amplitude[a] * two_pi * m.frequency[a] * std::cos(arg);
+  }
+  WallState s;
+  s.velocity = vel;
+  s.centre = m.rotation_centre + shift;
+  const Vec3 dir = w.direction.normalized();
+  if (m.angular_velocity != 0.0) {
+    const Vec3 axis = m.rotation_axis.normalized();
+    const Eigen::AngleAxisd rot(m.angular_velocity * t, axis);
+    s.omega = m.angular_velocity * axis;
+    s.point = s.centre + rot * (w.point - m.rotation_centre);
+    s.direction = rot * dir;
+  } else {
+    s.point = w.point + shift;
+    s.direction = dir;
+  }
+  return s;
+}
+
+WallGap wall_gap(const WallDef& w, const WallState& s, const Vec3& x, double r) {
+  WallGap g;
+  if (w.kind == WallKind::Plane) {
+    const double dist = (x - s.point).dot(s.direction);
+    g.delta = r - dist;
+    g.n = -s.direction;
+    return g;
+  }
+  const Vec3 rel = x - s.point;
+  const Vec3 radial = rel - rel.dot(s.direction) * s.direction;
+  const double rho = radial.norm();
+  Vec3 e_rho;
+  if (rho > 0.0) {
+    e_rho = radial / rho;
+  } else {
+    // On the axis every radial direction is equivalent; pick one perpendicular to the axis.
+    e_rho = s.direction.unitOrthogonal();
+  }
+  if (w.kind == WallKind::CylinderInside) {
+    g.delta = rho + r - w.radius;
+    g.n = e_rho;
+  } else {
+    g.delta = w.radius + r - rho;
+    g.n = -e_rho;
+  }
+  return g;
+}
+
+}  // namespace admix::dem

@@ -1,0 +1,67 @@
+// SPDX-License-Identifier: MIT
+// Walls with prescribed motion (DESIGN.md §3 "Walls"): infinite planes and coaxial cylinders
+// (particles inside or outside), moved by a constant translation, a sinusoidal vibration per axis
+// (x_k(t) = A_k [sin(2 pi f_k t + phi_k) - sin(phi_k)], so the wall starts where it is defined)
+// and a rotation at constant angular velocity about an axis through a centre. A wall contact uses
+// the particle-particle law with R* = R_particle, m* = m_particle and the wall's own material.
+#pragma once
+
+#include "dem_micro/contact/contact_law.hpp"
+
+#include <Eigen/Geometry>
+
+#include <string>
+
+namespace admix::dem {
+
+enum class WallKind {
+  Plane,            // half-space boundary: particles on the side the normal points to
+  CylinderInside,   // particles inside a cylinder of the given radius (a drum, the outer wall of a Couette cell)
+  CylinderOutside,  // particles outside it (the inner wall of a Couette cell)
+};
+
+struct WallMotion {
+  Vec3 velocity = Vec3::Zero();   // constant translation, m/s
+  Vec3 amplitude = Vec3::Zero();  // vibration amplitude per axis, m
+  Vec3 frequency = Vec3::Zero();  // vibration frequency per axis, Hz
+  Vec3 phase = Vec3::Zero();      // vibration phase per axis, rad
+  Vec3 rotation_axis = Vec3::UnitZ();
+  Vec3 rotation_centre = Vec3::Zero();  // a point on the rotation axis at t = 0 (it moves with the translation)
+  double angular_velocity = 0.0;         // rad/s about rotation_axis (right-handed)
+};
+
+struct WallDef {
+  std::string name = "wall";
+  WallKind kind = WallKind::Plane;
+  Vec3 point = Vec3::Zero();        // a point of the plane, or a point of the cylinder axis
+  Vec3 direction = Vec3::UnitZ();   // plane normal (towards the particles) or cylinder axis
+  double radius = 0.0;              // cylinder radius, m
+  Material material{};
+  double work_of_adhesion = 0.0;    // Gamma of the wall surface with itself; pairs use sqrt(Gamma_p Gamma_w)
+  WallMotion motion{};
+};
+
+// The wall at time t: geometry and the rigid motion that gives the surface velocity.
+struct WallState {
+  Vec3 point = Vec3::Zero();
+  Vec3 direction = Vec3::UnitZ();
+  Vec3 centre = Vec3::Zero();        // current rotation centre
+  Vec3 velocity = Vec3::Zero();      // translational velocity
+  Vec3 omega = Vec3::Zero();         // angular velocity vector
+  [[nodiscard]] Vec3 surface_velocity(const Vec3& x) const { return velocity + omega.cross(x - centre); }
+};
+
+// Throws std::invalid_argument naming the wall for a zero direction, a cylinder radius <= 0, a
+// bad material or a negative frequency.
+void validate_wall(const WallDef& w);
+WallState wall_state(const WallDef& w, double t);
+
+// Overlap of a sphere (centre x, radius r) with a wall and the unit normal from the sphere to
+// the wall (the contact law's n, with the wall as body j).
+struct WallGap {
+  double delta = 0.0;
+  Vec3 n = Vec3::UnitZ();
+};
+WallGap wall_gap(const WallDef& w, const WallState& s, const Vec3& x, double r);
+
+}  // namespace admix::dem

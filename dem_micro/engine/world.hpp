@@ -1,0 +1,239 @@
+// SPDX-License-Identifier: MIT
+// The DEM world: species, spheres in structure-of-arrays storage, walls, the Verlet list and the
+// time step (DESIGN.md §3). A step is four named stages sharing one explicit StepContext:
+//   detect          displacement check (> skin/2 rebuilds the hierarchical-grid list), NaN and domain checks
+//   contact_forces  the pair law (contact_law.hpp) on every listed pair
+//   reduce          pair results summed onto particles in ascending pair order, walls, body forces
+//   integrate       velocity Verlet (half kick, drift / half kick); spheres use I = 2/5 m R^2
+// The sum order is fixed by the list, not by the threads, so a run gives the same bits for any
+// thread count, serial or OpenMP. Particle ids are indices, stable for the life of the world
+// (a particle that leaves a bounded domain is flagged removed, never renumbered).
+#pragma once
+
+#include "dem_micro/contact/contact_law.hpp"
+#include "dem_micro/engine/neighbor_list.hpp"
+#include "dem_micro/engine/species.hpp"
+#include "dem_micro/engine/walls.hpp"
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace admix::dem {
+
+// An axis-aligned box the particles must stay in.
+struct Domain {
+  Vec3 lo = Vec3::Constant(-1.0);
+  Vec3 hi = Vec3::Constant(1.0);
+  enum class Policy { Throw, Remove } policy = Policy::Throw;  // Remove: flag the particle removed, record it
+};
+
+struct WorldOptions {
+  double dt = 0.0;                  // s; 0 = dt_fraction x the Rayleigh time; above the Rayleigh time: error
+  double dt_fraction = 0.2;         // of the Rayleigh time, in (0, 1]
+  double skin = 0.0;                // m; 0 = automatic (0.4 R_min, at least 2 delta_C); must exceed every delta_C
+  double max_overlap_fraction = 0.5;  // delta > this x R* stops the run (runaway overlap)
+  std::optional<Vec3> gravity;      // m/s^2; none unless a scene asks
+  std::optional<Domain> domain;     // none: unbounded
+  int threads = 1;                  // OpenMP threads for large scenes; 0 = omp_get_max_threads()
+  std::size_t parallel_min_particles = 4000;  // below this the serial path runs (no OpenMP overhead)
+};
+
+struct WorldDef {
+  std::vector<Species> species;
+  std::vector<PairOverride> pairs;
+  std::vector<WallDef> walls;
+  WorldOptions options{};
+};
+
+struct SphereDef {
+  int species = 0;
+  Vec3 position = Vec3::Zero();
+  Vec3 velocity = Vec3::Zero();
+  Vec3 omega = Vec3::Zero();
+  bool frozen = false;  // fixed in space (infinite mass for contacts), never integrated
+};
+
+// A stopped run: which check, which step, which particles and contact (-1 where none).
+class SimulationError : public std::runtime_error {
+ public:
+  enum class Kind { NonFinite, RunawayOverlap, LeftDomain };
+  SimulationError(Kind kind, std::int64_t step, int particle_i, int particle_j, int contact, const std::string& what)
+      : std::runtime_error(what), kind_(kind), step_(step), i_(particle_i), j_(particle_j), contact_(contact) {}
+  [[nodiscard]] Kind kind() const { return kind_; }
+  [[nodiscard]] std::int64_t step() const { return step_; }
+  [[nodiscard]] int particle_i() const { return i_; }
+  [[nodiscard]] int particle_j() const { return j_; }
+  [[nodiscard]] int contact() const { return contact_; }
+
+ private:
+  Kind kind_;
+  std::int64_t step_;
+  int i_;
+  int j_;
+  int contact_;
+};
+
+// A listed particle pair as the last force evaluation saw it.
+struct ContactInfo {
+  int i = 0;
+  int j = 0;
+  bool touching = false;          // attached (JKR: from touch until delta <= -delta_C)
+  double overlap = 0.0;           // delta, m (negative: stretched adhesive neck)
+  Vec3 force_on_i = Vec3::Zero(); // N; j receives the negative
+  double contact_radius = 0.0;    // a, m
+};
+
+struct WallContactInfo {
+  int wall = 0;
+  int particle = 0;
+  double overlap = 0.0;
+  Vec3 force_on_particle = Vec3::Zero();
+};
+
+struct RemovedParticle {
+  int id = 0;
+  std::int64_t step = 0;
+  Vec3 position = Vec3::Zero();
+};
+
+struct WorldStats {
+  std::int64_t steps = 0;
+  std::int64_t rebuilds = 0;
+  double particle_steps = 0.0;  // sum over steps of the particles in the simulation
+  double seconds = 0.0;         // wall time inside step()/run()
+  [[nodiscard]] double particle_steps_per_second() const { return seconds > 0.0 ? particle_steps / seconds : 0.0; }
+};
+
+// Everything the stages of one step share (no globals).
+struct StepContext {
+  double dt = 0.0;
+  double time = 0.0;         // time at the end of the step
+  std::int64_t step = 0;     // index of the step being taken (0-based)
+  bool parallel = false;
+  int threads = 1;
+  double max_overlap = 0.0;  // over pairs and walls, this step
+};
+
+class World {
+ public:
+  explicit World(WorldDef def);
+
+  // ---- particles ----
+  int add_sphere(const SphereDef& s);
+  [[nodiscard]] std::size_t n_particles() const { return x_.size(); }
+  [[nodiscard]] std::size_t n_active() const { return n_particles() - removed_.size(); }
+  [[nodiscard]] const Vec3& position(int id) const { return x_[u(id)]; }
+  [[nodiscard]] const Vec3& velocity(int id) const { return v_[u(id)]; }
+  [[nodiscard]] const Vec3& omega(int id) const { return w_[u(id)]; }
+  [[nodiscard]] const Vec3& force(int id) const { return f_[u(id)]; }
+  [[nodiscard]] const Vec3& torque(int id) const { return t_[u(id)]; }
+  [[nodiscard]] double radius(int id) const { return r_[u(id)]; }
+  [[nodiscard]] double mass(int id) const { return m_[u(id)]; }
+  [[nodiscard]] int species_of(int id) const { return sp_[u(id)]; }
+  [[nodiscard]] bool is_frozen(int id) const { return (flags_[u(id)] & kFrozen) != 0; }
+  [[nodiscard]] bool is_removed(int id) const { return (flags_[u(id)] & kRemoved) != 0; }
+  [[nodiscard]] std::span<const Vec3> positions() const { return x_; }
+  [[nodiscard]] std::span<const Vec3> velocities() const { return v_; }
+  [[nodiscard]] std::span<const Vec3> omegas() const { return w_; }
+  [[nodiscard]] std::span<const double> radii() const { return r_; }
+  void set_position(int id, const Vec3& x);  // forces a list rebuild
+  void set_velocity(int id, const Vec3& v);
+  void set_omega(int id, const Vec3& w);
+  void set_frozen(int id, bool frozen);      // freezing zeroes the velocities
+  void set_external_force(int id, const Vec3& f);  // a constant body force on one particle
+  [[nodiscard]] const std::vector<RemovedParticle>& removed() const { return removed_; }
+
+  // ---- time ----
+  [[nodiscard]] double dt() const { return dt_; }
+  [[nodiscard]] double rayleigh_time() const { return dt_rayleigh_; }
+  [[nodiscard]] double time() const { return time_; }
+  [[nodiscard]] std::int64_t step_count() const { return step_; }
+  [[nodiscard]] double skin() const { return skin_; }
+  void step();
+  void run(std::int64_t n_steps);
+
+  // ---- observables ----
+  [[nodiscard]] double kinetic_energy_translational() const;
+  [[nodiscard]] double kinetic_energy_rotational() const;
+  // Sum of jkr_energy over attached pair and wall contacts (elastic + surface energy, zero at break).
+  [[nodiscard]] double contact_potential_energy() const;
+  [[nodiscard]] Vec3 linear_momentum() const;
+  [[nodiscard]] Vec3 angular_momentum(const Vec3& origin = Vec3::Zero()) const;
+  [[nodiscard]] std::vector<ContactInfo> contacts(bool touching_only = true) const;
+  [[nodiscard]] std::vector<WallContactInfo> wall_contacts() const;
+  [[nodiscard]] std::size_t n_touching() const;
+  [[nodiscard]] double max_overlap() const { return max_overlap_step_; }   // last step
+  [[nodiscard]] double max_overlap_peak() const { return max_overlap_peak_; }  // since reset
+  void reset_max_overlap_peak() { max_overlap_peak_ = 0.0; }
+  [[nodiscard]] const WorldStats& stats() const { return stats_; }
+
+  // ---- definitions and internals (tests, scenes) ----
+  [[nodiscard]] const std::vector<Species>& species() const { return def_.species; }
+  [[nodiscard]] const WorldDef& definition() const { return def_; }
+  [[nodiscard]] const PairMaterial& pair_material(int id_i, int id_j) const;
+  [[nodiscard]] ContactScale contact_scale(int id_i, int id_j) const;
+  [[nodiscard]] WallState wall_state_now(int wall) const { return wall_now_[u(wall)]; }
+  [[nodiscard]] const NeighborList& neighbor_list() const { return list_; }
+  [[nodiscard]] bool uses_parallel_path() const;
+
+ private:
+  struct PairModel {
+    PairMaterial pm{};
+    ContactScale cs{};
+  };
+  static std::size_t u(int id) { return static_cast<std::size_t>(id); }
+  [[nodiscard]] std::size_t model_index(std::size_t i, std::size_t j) const;
+
+  StepContext make_context() const;
+  void stage_detect(StepContext& ctx);
+  void stage_contact_forces(StepContext& ctx);
+  void stage_reduce(StepContext& ctx);
+  void stage_integrate_first(const StepContext& ctx);
+  void stage_integrate_second(const StepContext& ctx);
+  void rebuild(StepContext& ctx);
+  void wall_forces(std::size_t p, StepContext& ctx, double& max_delta);
+  [[noreturn]] void throw_pair_error(std::size_t k, const StepContext& ctx) const;
+
+  WorldDef def_;
+  double dt_ = 0.0;
+  double dt_rayleigh_ = 0.0;
+  double skin_ = 0.0;
+  int threads_ = 1;
+  double time_ = 0.0;
+  std::int64_t step_ = 0;
+  bool forces_valid_ = false;
+  bool list_dirty_ = true;
+
+  std::vector<PairModel> models_;       // by model_index (species pair, frozen flags)
+  std::vector<PairModel> wall_models_;  // by wall * n_species + species
+  std::vector<WallState> wall_now_;
+
+  // Structure of arrays (hot fields first).
+  std::vector<Vec3> x_, v_, w_, f_, t_;
+  std::vector<double> r_, inv_m_, inv_i_, m_;
+  std::vector<int> sp_;
+  std::vector<std::uint8_t> flags_;
+  std::vector<Vec3> x_build_;
+  std::vector<Vec3> f_ext_;  // empty unless a body force was set
+
+  NeighborList list_;
+  // Per pair: results of the last evaluation (tensile/overlap for observables; per-pair wrenches
+  // for the deterministic parallel reduction).
+  std::vector<Vec3> pair_f_, pair_ti_, pair_tj_;
+  std::vector<double> pair_delta_, pair_a_;
+  // Per wall and particle (dense: walls are few).
+  std::vector<std::vector<ContactHistory>> wall_hist_;
+  std::vector<std::vector<Vec3>> wall_f_;
+  std::vector<std::vector<double>> wall_delta_;
+
+  std::vector<RemovedParticle> removed_;
+  double max_overlap_step_ = 0.0;
+  double max_overlap_peak_ = 0.0;
+  WorldStats stats_;
+};
+
+}  // namespace admix::dem

@@ -1,0 +1,363 @@
+// SPDX-License-Identifier: MIT
+// The step of World as named stages (detect -> contact forces -> reduce -> integrate) that share
+// one StepContext (STYLE.md §7). Velocity Verlet: v(t+dt/2) = v(t) + dt/2 F(t)/m,
+// x(t+dt) = x(t) + dt v(t+dt/2), forces at t+dt (velocity-dependent terms see v(t+dt/2)),
+// v(t+dt) = v(t+dt/2) + dt/2 F(t+dt)/m; the same for omega with I = 2/5 m R^2.
+//
+// Determinism: the serial path adds each pair's force to its two particles in ascending pair
+// order; the parallel path stores each pair's wrench and sums them per particle in that same
+// order (the list's incidence table), so both give the same bits for any thread count.
+#include "dem_micro/engine/world.hpp"
+
+#include <Eigen/Geometry>
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace admix::dem {
+namespace {
+
+// One pair's wrench. Contact point c = x_i + (R_i - delta/2) n, lever arms r_i = (R_i - delta/2) n
+// and r_j = -(R_j - delta/2) n, so x_i + r_i = x_j + r_j and angular momentum is conserved.
+struct PairWrench {
+  Vec3 f = Vec3::Zero();
+  Vec3 ti = Vec3::Zero();
+  Vec3 tj = Vec3::Zero();
+  double delta = 0.0;
+  double a = 0.0;
+};
+
+// Returns false when the pair is apart and not attached (no force, history untouched).
+inline bool pair_wrench(const Vec3& xi, const Vec3& xj, const Vec3& vi, const Vec3& vj, const Vec3& wi,
+                        const Vec3& wj, double ri, double rj, const PairMaterial& pm, const ContactScale& cs,
+                        double dt, ContactHistory& h, PairWrench& out) {
+  const Vec3 d = xj - xi;
+  const double d2 = d.squaredNorm();
+  const double rs = ri + rj;
+  if (d2 >= rs * rs && !h.touching) return false;  // NaN fails this test and is evaluated (and caught)
+  const double dist = std::sqrt(d2);
+  const Vec3 n = d / dist;
+  const double delta = rs - dist;
+  const double li = ri - 0.5 * delta;
+  const double lj = rj - 0.5 * delta;
+  ContactKinematics k;
+  k.delta = delta;
+  k.n = n;
+  k.v_rel = (vj - lj * wj.cross(n)) - (vi + li * wi.cross(n));
+  k.omega_rel = wi - wj;
+  const ContactResult res = evaluate_contact(pm, cs, k, dt, h);
+  out.delta = delta;
+  out.a = res.a;
+  if (!res.active) {
+    out.f.setZero();
+    out.ti.setZero();
+    out.tj.setZero();
+    return true;
+  }
+  const Vec3 nxf = n.cross(res.force_on_i);
+  out.f = res.force_on_i;
+  out.ti = li * nxf + res.rolling_torque_on_i;
+  out.tj = lj * nxf - res.rolling_torque_on_i;
+  return true;
+}
+
+inline bool wrench_finite(const PairWrench& w) {
+  return std::isfinite(w.f.x() + w.f.y() + w.f.z() + w.ti.x() + w.ti.y() + w.ti.z() + w.tj.x() + w.tj.y() + w.tj.z());
+}
+
+}  // namespace
+
+StepContext World::make_context() const {
+  StepContext ctx;
+  ctx.dt = dt_;
+  ctx.time = time_;
+  ctx.step = step_;
+  ctx.parallel = uses_parallel_path();
+  ctx.threads = threads_;
+  return ctx;
+}
+
+void World::rebuild(StepContext& ctx) {
+  list_.build(NeighborInput{x_, r_, flags_, skin_});
+  if (ctx.parallel) list_.build_incidence(x_.size());
+  x_build_ = x_;
+  const std::size_t np = list_.size();
+  pair_f_.assign(np, Vec3::Zero());
+  pair_delta_.assign(np, 0.0);
+  pair_a_.assign(np, 0.0);
+  if (ctx.parallel) {
+    pair_ti_.assign(np, Vec3::Zero());
+    pair_tj_.assign(np, Vec3::Zero());
+  }
+  list_dirty_ = false;
+  ++stats_.rebuilds;
+}
+
+void World::stage_detect(StepContext& ctx) {
+  const double half_skin2 = 0.25 * skin_ * skin_;
+  const std::size_t n = x_.size();
+  bool need = list_dirty_;
+  const Domain* dom = def_.options.domain ? &*def_.options.domain : nullptr;
+  for (std::size_t p = 0; p < n; ++p) {
+    if (flags_[p] & kRemoved) continue;
+    const double d2 = (x_[p] - x_build_[p]).squaredNorm();
+    if (!(d2 <= half_skin2)) {
+      if (std::isnan(d2)) {
+        std::ostringstream os;
+        os << "step " << ctx.step << ": particle " << p << " has a non-finite position or velocity";
+        throw SimulationError(SimulationError::Kind::NonFinite, ctx.step, static_cast<int>(p), -1, -1, os.str());
+      }
+      need = true;
+    }
+    if (dom && !((x_[p].array() >= dom->lo.array()).all() && (x_[p].array() <= dom->hi.array()).all())) {
+      if (dom->policy == Domain::Policy::Throw) {
+        std::ostringstream os;
+        os.precision(9);
+        os << "step " << ctx.step << ": particle " << p << " left the domain at (" << x_[p].x() << ", " << x_[p].y()
+           << ", " << x_[p].z() << ") m";
+        throw SimulationError(SimulationError::Kind::LeftDomain, ctx.step, static_cast<int>(p), -1, -1, os.str());
+      }
+      removed_.push_back(RemovedParticle{static_cast<int>(p), ctx.step, x_[p]});
+      flags_[p] |= kRemoved;
+      v_[p].setZero();
+      w_[p].setZero();
+      inv_m_[p] = 0.0;
+      inv_i_[p] = 0.0;
+      for (std::size_t wi = 0; wi < wall_hist_.size(); ++wi) wall_hist_[wi][p] = ContactHistory{};
+      need = true;
+    }
+  }
+  if (need) rebuild(ctx);
+}
+
+void World::throw_pair_error(std::size_t k, const StepContext& ctx) const {
+  const int i = list_.owner[k];
+  const int j = list_.partner[k];
+  const double R_star = models_[model_index(u(i), u(j))].cs.R_star;
+  const double delta = pair_delta_[k];
+  std::ostringstream os;
+  os.precision(9);
+  os << "step " << ctx.step << ": contact " << k << " between particles " << i << " and " << j;
+  if (std::isfinite(delta) && std::isfinite(pair_f_[k].sum())) {
+    os << ": runaway overlap delta = " << delta << " m > " << def_.options.max_overlap_fraction << " R* = "
+       << def_.options.max_overlap_fraction * R_star << " m (time step too large or impact too fast)";
+    throw SimulationError(SimulationError::Kind::RunawayOverlap, ctx.step, i, j, static_cast<int>(k), os.str());
+  }
+  os << ": non-finite overlap or force (delta = " << delta << " m)";
+  throw SimulationError(SimulationError::Kind::NonFinite, ctx.step, i, j, static_cast<int>(k), os.str());
+}
+
+void World::stage_contact_forces(StepContext& ctx) {
+  const std::size_t np = list_.size();
+  const double dt = ctx.dt;
+  const double frac = def_.options.max_overlap_fraction;
+  if (!ctx.parallel) {
+    for (std::size_t p = 0; p < x_.size(); ++p) {
+      f_[p].setZero();
+      t_[p].setZero();
+    }
+    double max_delta = 0.0;
+    for (std::size_t k = 0; k < np; ++k) {
+      const std::size_t i = u(list_.owner[k]);
+      const std::size_t j = u(list_.partner[k]);
+      const PairModel& mod = models_[model_index(i, j)];
+      PairWrench pw;
+      if (!pair_wrench(x_[i], x_[j], v_[i], v_[j], w_[i], w_[j], r_[i], r_[j], mod.pm, mod.cs, dt, list_.history[k],
+                       pw)) {
+        pair_f_[k].setZero();
+        continue;
+      }
+      pair_delta_[k] = pw.delta;
+      pair_f_[k] = pw.f;
+      pair_a_[k] = pw.a;
+      if (!(pw.delta <= frac * mod.cs.R_star) || !wrench_finite(pw)) throw_pair_error(k, ctx);
+      if (pw.delta > max_delta) max_delta = pw.delta;
+      f_[i] += pw.f;
+      t_[i] += pw.ti;
+      f_[j] -= pw.f;
+      t_[j] += pw.tj;
+    }
+    ctx.max_overlap = max_delta;
+    return;
+  }
+  double max_delta = 0.0;
+  std::size_t bad = np;
+#pragma omp parallel for schedule(static) num_threads(ctx.threads) reduction(max : max_delta) reduction(min : bad)
+  for (std::size_t k = 0; k < np; ++k) {
+    const std::size_t i = u(list_.owner[k]);
+    const std::size_t j = u(list_.partner[k]);
+    const PairModel& mod = models_[model_index(i, j)];
+    PairWrench pw;
+    if (!pair_wrench(x_[i], x_[j], v_[i], v_[j], w_[i], w_[j], r_[i], r_[j], mod.pm, mod.cs, dt, list_.history[k], pw)) {
+      pair_f_[k].setZero();
+      pair_ti_[k].setZero();
+      pair_tj_[k].setZero();
+      continue;
+    }
+    pair_delta_[k] = pw.delta;
+    pair_f_[k] = pw.f;
+    pair_ti_[k] = pw.ti;
+    pair_tj_[k] = pw.tj;
+    pair_a_[k] = pw.a;
+    if (!(pw.delta <= frac * mod.cs.R_star) || !wrench_finite(pw)) bad = std::min(bad, k);
+    if (pw.delta > max_delta) max_delta = pw.delta;
+  }
+  if (bad < np) throw_pair_error(bad, ctx);
+  ctx.max_overlap = max_delta;
+}
+
+void World::wall_forces(std::size_t p, StepContext& ctx, double& max_delta) {
+  const std::size_t ns = def_.species.size();
+  for (std::size_t wi = 0; wi < def_.walls.size(); ++wi) {
+    ContactHistory& h = wall_hist_[wi][p];
+    if (flags_[p] & (kFrozen | kRemoved)) continue;
+    const WallState& ws = wall_now_[wi];
+    const WallGap g = wall_gap(def_.walls[wi], ws, x_[p], r_[p]);
+    if (g.delta < 0.0 && !h.touching) continue;
+    const PairModel& mod = wall_models_[wi * ns + u(sp_[p])];
+    const double li = r_[p] - 0.5 * g.delta;
+    const Vec3 contact_point = x_[p] + li * g.n;
+    ContactKinematics k;
+    k.delta = g.delta;
+    k.n = g.n;
+    k.v_rel = ws.surface_velocity(contact_point) - (v_[p] + li * w_[p].cross(g.n));
+    k.omega_rel = w_[p] - ws.omega;
+    const ContactResult res = evaluate_contact(mod.pm, mod.cs, k, ctx.dt, h);
+    wall_delta_[wi][p] = g.delta;
+    if (!res.active) {
+      wall_f_[wi][p].setZero();
+      continue;
+    }
+    const Vec3 tq = li * g.n.cross(res.force_on_i) + res.rolling_torque_on_i;
+    if (!(g.delta <= def_.options.max_overlap_fraction * mod.cs.R_star) ||
+        !std::isfinite(res.force_on_i.sum() + tq.sum())) {
+      std::ostringstream os;
+      os.precision(9);
+      os << "step " << ctx.step << ": particle " << p << " on wall '" << def_.walls[wi].name << "': "
+         << (std::isfinite(g.delta) ? "runaway overlap" : "non-finite overlap") << " delta = " << g.delta << " m";
+      throw SimulationError(std::isfinite(g.delta) && std::isfinite(res.force_on_i.sum())
+                                ? SimulationError::Kind::RunawayOverlap
+                                : SimulationError::Kind::NonFinite,
+                            ctx.step, static_cast<int>(p), -1, static_cast<int>(wi), os.str());
+    }
+    wall_f_[wi][p] = res.force_on_i;
+    if (g.delta > max_delta) max_delta = g.delta;
+    f_[p] += res.force_on_i;
+    t_[p] += tq;
+  }
+}
+
+void World::stage_reduce(StepContext& ctx) {
+  const std::size_t n = x_.size();
+  const bool walls = !def_.walls.empty();
+  const bool ext = !f_ext_.empty();
+  const bool grav = def_.options.gravity.has_value();
+  const Vec3 g = grav ? *def_.options.gravity : Vec3::Zero();
+  double max_delta = ctx.max_overlap;
+  auto finish = [&](std::size_t p, double& md) {
+    if (walls) wall_forces(p, ctx, md);
+    if (ext) f_[p] += f_ext_[p];
+    if (grav && !(flags_[p] & (kFrozen | kRemoved))) f_[p] += m_[p] * g;
+  };
+  if (!ctx.parallel) {
+    if (walls || ext || grav) {
+      for (std::size_t p = 0; p < n; ++p) finish(p, max_delta);
+    }
+  } else {
+    const std::vector<int>& off = list_.incidence_offsets;
+    const std::vector<int>& inc = list_.incidence;
+    // An exception cannot leave an OpenMP region: record it and rethrow outside.
+    std::exception_ptr error;
+#pragma omp parallel for schedule(static) num_threads(ctx.threads) reduction(max : max_delta)
+    for (std::size_t p = 0; p < n; ++p) {
+      Vec3 f = Vec3::Zero();
+      Vec3 t = Vec3::Zero();
+      for (int e = off[p]; e < off[p + 1]; ++e) {
+        const int entry = inc[static_cast<std::size_t>(e)];
+        const auto k = static_cast<std::size_t>(entry >> 1);
+        if (entry & 1) {
+          f -= pair_f_[k];
+          t += pair_tj_[k];
+        } else {
+          f += pair_f_[k];
+          t += pair_ti_[k];
+        }
+      }
+      f_[p] = f;
+      t_[p] = t;
+      try {
+        finish(p, max_delta);
+      } catch (...) {
+#pragma omp critical(admix_world_error)
+        if (!error) error = std::current_exception();
+      }
+    }
+    if (error) std::rethrow_exception(error);
+  }
+  ctx.max_overlap = max_delta;
+}
+
+void World::stage_integrate_first(const StepContext& ctx) {
+  const double h = 0.5 * ctx.dt;
+  const double dt = ctx.dt;
+  const std::size_t n = x_.size();
+  auto body = [&](std::size_t p) {
+    v_[p] += (h * inv_m_[p]) * f_[p];
+    w_[p] += (h * inv_i_[p]) * t_[p];
+    x_[p] += dt * v_[p];
+  };
+  if (ctx.parallel) {
+#pragma omp parallel for schedule(static) num_threads(ctx.threads)
+    for (std::size_t p = 0; p < n; ++p) body(p);
+  } else {
+    for (std::size_t p = 0; p < n; ++p) body(p);
+  }
+}
+
+void World::stage_integrate_second(const StepContext& ctx) {
+  const double h = 0.5 * ctx.dt;
+  const std::size_t n = x_.size();
+  auto body = [&](std::size_t p) {
+    v_[p] += (h * inv_m_[p]) * f_[p];
+    w_[p] += (h * inv_i_[p]) * t_[p];
+  };
+  if (ctx.parallel) {
+#pragma omp parallel for schedule(static) num_threads(ctx.threads)
+    for (std::size_t p = 0; p < n; ++p) body(p);
+  } else {
+    for (std::size_t p = 0; p < n; ++p) body(p);
+  }
+}
+
+void World::step() { run(1); }
+
+void World::run(std::int64_t n_steps) {
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::int64_t s = 0; s < n_steps; ++s) {
+    StepContext ctx = make_context();
+    if (!forces_valid_) {
+      // Forces at the current time, before the first half kick.
+      stage_detect(ctx);
+      stage_contact_forces(ctx);
+      stage_reduce(ctx);
+      forces_valid_ = true;
+    }
+    stage_integrate_first(ctx);
+    time_ += dt_;
+    ctx.time = time_;
+    for (std::size_t wi = 0; wi < def_.walls.size(); ++wi) wall_now_[wi] = wall_state(def_.walls[wi], time_);
+    stage_detect(ctx);
+    stage_contact_forces(ctx);
+    stage_reduce(ctx);
+    stage_integrate_second(ctx);
+    max_overlap_step_ = ctx.max_overlap;
+    if (ctx.max_overlap > max_overlap_peak_) max_overlap_peak_ = ctx.max_overlap;
+    ++step_;
+    ++stats_.steps;
+    stats_.particle_steps += static_cast<double>(n_active());
+  }
+  stats_.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace admix::dem

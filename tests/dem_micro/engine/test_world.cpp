@@ -1,0 +1,187 @@
+// SPDX-License-Identifier: MIT
+// World basics: species and pair validation with named errors, the Rayleigh time and the dt
+// limit (DESIGN.md §3 "Time step"), a head-on Hertz collision (velocity exchange of equal
+// spheres at e = 1, Hertz contact time 2.87 (m*^2/(R* E*^2 v))^(1/5)), frozen particles,
+// plane and cylinder walls with prescribed motion.
+#include "engine_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+namespace admix::dem {
+namespace {
+
+using test::primary;
+
+template <class F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Species, BadValuesAreNamed) {
+  auto with = [](auto edit) {
+    Species s = primary(0.0);
+    s.name = "lactose";
+    edit(s);
+    return error_of([&] { World w(WorldDef{.species = {s}}); });
+  };
+  EXPECT_NE(with([](Species& s) { s.radius = 0.0; }).find("species 'lactose': radius"), std::string::npos);
+  EXPECT_NE(with([](Species& s) { s.radius = -1e-6; }).find("radius"), std::string::npos);
+  EXPECT_NE(with([](Species& s) { s.density = 0.0; }).find("species 'lactose': density"), std::string::npos);
+  EXPECT_NE(with([](Species& s) { s.material.youngs_modulus = -1.0; }).find("Young"), std::string::npos);
+  EXPECT_NE(with([](Species& s) { s.material.poisson_ratio = 0.5; }).find("Poisson"), std::string::npos);
+  EXPECT_NE(with([](Species& s) { s.material.poisson_ratio = -1.0; }).find("Poisson"), std::string::npos);
+  EXPECT_NE(with([](Species& s) { s.material.restitution = 0.0; }).find("restitution"), std::string::npos);
+  EXPECT_NE(with([](Species& s) { s.material.restitution = 1.01; }).find("restitution"), std::string::npos);
+  EXPECT_NE(with([](Species& s) { s.material.sliding_friction = -0.1; }).find("sliding friction"), std::string::npos);
+  EXPECT_NE(with([](Species& s) { s.material.rolling_friction = -0.1; }).find("rolling friction"), std::string::npos);
+  EXPECT_NE(with([](Species& s) { s.work_of_adhesion = std::nan(""); }).find("Gamma"), std::string::npos);
+  EXPECT_EQ(with([](Species&) {}), "");
+}
+
+TEST(Species, PairGammaDefaultsToGeometricMean) {
+  Species a = primary(0.04);
+  a.name = "api";
+  Species b = primary(0.01, 1.0, 0.0, 0.0, 50e-6);
+  b.name = "carrier";
+  World w(WorldDef{.species = {a, b}});
+  w.add_sphere({.species = 0});
+  w.add_sphere({.species = 1, .position = Vec3(1e-4, 0, 0)});
+  EXPECT_DOUBLE_EQ(w.pair_material(0, 1).gamma, std::sqrt(0.04 * 0.01));
+  EXPECT_DOUBLE_EQ(w.pair_material(0, 0).gamma, 0.04);
+  World w2(WorldDef{.species = {a, b}, .pairs = {PairOverride{.species_a = 1, .species_b = 0, .work_of_adhesion = 0.1}}});
+  w2.add_sphere({.species = 0});
+  w2.add_sphere({.species = 1, .position = Vec3(1e-4, 0, 0)});
+  EXPECT_DOUBLE_EQ(w2.pair_material(0, 1).gamma, 0.1);
+  EXPECT_DOUBLE_EQ(w2.pair_material(1, 0).gamma, 0.1);
+  const std::string e = error_of([&] {
+    World w3(WorldDef{.species = {a, b}, .pairs = {PairOverride{.species_a = 0, .species_b = 1, .restitution = 0.0}}});
+  });
+  EXPECT_NE(e.find("pair 'api'-'carrier'"), std::string::npos) << e;
+}
+
+TEST(TimeStep, RayleighTimeAndLimit) {
+  const Species s = primary(0.02);
+  const double G = 1e8 / (2.0 * 1.3);
+  const double expected = std::numbers::pi * 2.5e-6 / (0.8766 + 0.1631 * 0.3) * std::sqrt(1500.0 / G);
+  World w(WorldDef{.species = {s}});
+  EXPECT_NEAR(w.rayleigh_time(), expected, 1e-15 * expected);
+  EXPECT_NEAR(w.dt(), 0.2 * expected, 1e-15 * expected);
+  // The smallest species sets it.
+  World w2(WorldDef{.species = {primary(0.0, 1.0, 0.0, 0.0, 50e-6), s}});
+  EXPECT_NEAR(w2.rayleigh_time(), expected, 1e-15 * expected);
+  // dt above the Rayleigh time is refused, at it is accepted.
+  const std::string e = error_of([&] { World w3(WorldDef{.species = {s}, .options = {.dt = 1.01 * expected}}); });
+  EXPECT_NE(e.find("exceeds the Rayleigh time"), std::string::npos) << e;
+  EXPECT_EQ(error_of([&] { World w4(WorldDef{.species = {s}, .options = {.dt = expected}}); }), "");
+  // A skin below delta_C is refused.
+  EXPECT_NE(error_of([&] { World w5(WorldDef{.species = {s}, .options = {.skin = 1e-9}}); }).find("skin"),
+            std::string::npos);
+}
+
+TEST(Collision, HeadOnHertzExchangesVelocitiesAndTakesTheHertzTime) {
+  const Species s = primary(0.0);
+  World w(WorldDef{.species = {s}, .options = {.dt_fraction = 0.02}});
+  const double v = 0.1;
+  w.add_sphere({.species = 0, .position = Vec3(0, 0, 0), .velocity = Vec3(v / 2, 0, 0)});
+  w.add_sphere({.species = 0, .position = Vec3(5.2e-6, 0, 0), .velocity = Vec3(-v / 2, 0, 0)});
+  const Vec3 p0 = w.linear_momentum();
+  double t_on = -1.0;
+  double t_off = -1.0;
+  for (int i = 0; i < 200000 && t_off < 0.0; ++i) {
+    w.step();
+    const bool touching = w.n_touching() > 0;
+    if (touching && t_on < 0.0) t_on = w.time();
+    if (!touching && t_on >= 0.0) t_off = w.time();
+  }
+  ASSERT_GT(t_off, 0.0);
+  EXPECT_NEAR(w.velocity(0).x(), -v / 2, 1e-6 * v);
+  EXPECT_NEAR(w.velocity(1).x(), v / 2, 1e-6 * v);
+  EXPECT_LT((w.linear_momentum() - p0).norm(), 1e-12 * w.mass(0) * v);
+  const PairMaterial& pm = w.pair_material(0, 1);
+  const double m_star = w.mass(0) / 2;
+  const double R_star = 1.25e-6;
+  const double t_hertz = 2.87 * std::pow(m_star * m_star / (R_star * pm.E_star * pm.E_star * v), 0.2);
+  EXPECT_NEAR(t_off - t_on, t_hertz, 0.01 * t_hertz);
+}
+
+TEST(Frozen, FrozenParticleDoesNotMoveButPushes) {
+  World w(WorldDef{.species = {primary(0.0)}});
+  w.add_sphere({.species = 0, .position = Vec3(0, 0, 0), .frozen = true});
+  w.add_sphere({.species = 0, .position = Vec3(5.1e-6, 0, 0), .velocity = Vec3(-0.1, 0, 0)});
+  w.run(20000);
+  EXPECT_EQ(w.position(0), Vec3(0, 0, 0));
+  EXPECT_EQ(w.velocity(0), Vec3(0, 0, 0));
+  // e = 1 against an immovable sphere; velocity Verlet at 0.2 dt_R leaves an O(dt^2) ~1e-4 error.
+  EXPECT_NEAR(w.velocity(1).x(), 0.1, 1e-3 * 0.1);
+  EXPECT_TRUE(w.is_frozen(0));
+}
+
+TEST(Walls, SphereBouncesOffPlaneWithRequestedRestitution) {
+  WallDef floor{.name = "floor", .kind = WallKind::Plane, .point = Vec3::Zero(), .direction = Vec3::UnitZ(),
+                .material = primary(0.0).material};
+  floor.material.restitution = 0.5;
+  World w(WorldDef{.species = {primary(0.0, 0.5)}, .walls = {floor}, .options = {.dt_fraction = 0.05}});
+  w.add_sphere({.species = 0, .position = Vec3(0, 0, 2.6e-6), .velocity = Vec3(0, 0, -0.2)});
+  for (int i = 0; i < 40000 && !(w.velocity(0).z() > 0 && w.wall_contacts().empty()); ++i) w.step();
+  EXPECT_NEAR(w.velocity(0).z() / 0.2, 0.5, 0.01 * 0.5);
+}
+
+TEST(Walls, MotionLaws) {
+  WallDef wall{.kind = WallKind::Plane, .point = Vec3(1, 0, 0), .direction = Vec3::UnitX()};
+  wall.motion.velocity = Vec3(0.5, 0, 0);
+  wall.motion.amplitude = Vec3(0, 0, 1e-3);
+  wall.motion.frequency = Vec3(0, 0, 50.0);
+  const double t = 0.0037;
+  const WallState s = wall_state(wall, t);
+  const double arg = 2 * std::numbers::pi * 50.0 * t;
+  EXPECT_NEAR((s.point - Vec3(1 + 0.5 * t, 0, 1e-3 * std::sin(arg))).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((s.velocity - Vec3(0.5, 0, 1e-3 * 2 * std::numbers::pi * 50.0 * std::cos(arg))).norm(), 0.0, 1e-12);
+  WallDef drum{.kind = WallKind::CylinderInside, .point = Vec3::Zero(), .direction = Vec3::UnitZ(), .radius = 1e-3};
+  drum.motion.angular_velocity = 10.0;
+  const WallState d = wall_state(drum, 0.1);
+  // Surface velocity of a rotating drum: omega x r, tangential, |v| = omega R.
+  const Vec3 on_wall(1e-3, 0, 0);
+  EXPECT_NEAR((d.surface_velocity(on_wall) - Vec3(0, 1e-2, 0)).norm(), 0.0, 1e-15);
+  // Gaps: inside the drum, a sphere at 0.9 mm with r = 0.2 mm overlaps the wall by 0.1 mm.
+  const WallGap g = wall_gap(drum, d, Vec3(0, 0.9e-3, 0), 0.2e-3);
+  EXPECT_NEAR(g.delta, 0.1e-3, 1e-15);
+  EXPECT_NEAR((g.n - Vec3(0, 1, 0)).norm(), 0.0, 1e-15);
+  WallDef core{.kind = WallKind::CylinderOutside, .point = Vec3::Zero(), .direction = Vec3::UnitZ(), .radius = 1e-3};
+  const WallGap gc = wall_gap(core, wall_state(core, 0.0), Vec3(1.1e-3, 0, 5.0), 0.2e-3);
+  EXPECT_NEAR(gc.delta, 0.1e-3, 1e-15);
+  EXPECT_NEAR((gc.n - Vec3(-1, 0, 0)).norm(), 0.0, 1e-15);
+  // A wall rotating about a point: a plane through (1,0,0) with normal x, rotated by 90 deg about z.
+  WallDef flap{.kind = WallKind::Plane, .point = Vec3(1, 0, 0), .direction = Vec3::UnitX()};
+  flap.motion.angular_velocity = std::numbers::pi / 2;
+  const WallState f = wall_state(flap, 1.0);
+  EXPECT_NEAR((f.point - Vec3(0, 1, 0)).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((f.direction - Vec3(0, 1, 0)).norm(), 0.0, 1e-15);
+  WallDef bad{.name = "lid", .kind = WallKind::CylinderInside, .radius = 0.0};
+  EXPECT_NE(error_of([&] { validate_wall(bad); }).find("wall 'lid'"), std::string::npos);
+}
+
+TEST(Walls, RotatingDrumDragsASphere) {
+  // A sphere resting on the inside of a drum (gravity -y) that turns starts to move with the wall.
+  Material m = primary(0.0).material;
+  m.restitution = 0.3;
+  m.sliding_friction = 0.5;
+  WallDef drum{.name = "drum", .kind = WallKind::CylinderInside, .direction = Vec3::UnitZ(), .radius = 50e-6,
+               .material = m};
+  drum.motion.angular_velocity = 20.0;
+  World w(WorldDef{.species = {primary(0.0, 0.3, 0.5)}, .walls = {drum}, .options = {.gravity = Vec3(0, -9.81, 0)}});
+  w.add_sphere({.species = 0, .position = Vec3(0, -47.5e-6, 0)});
+  w.run(20000);
+  EXPECT_GT(w.velocity(0).x(), 0.0);  // counter-clockwise drum: the bottom moves towards +x
+  EXPECT_FALSE(w.wall_contacts().empty());
+}
+
+}  // namespace
+}  // namespace admix::dem
