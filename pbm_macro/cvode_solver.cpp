@@ -1,0 +1,164 @@
+// SPDX-License-Identifier: MIT
+// Mean-field integration with SUNDIALS 6.4 CVODE (BDF, Newton with a dense direct solver and the
+// analytic Jacobian of model.hpp). Order of calls as in the CVODE serial examples: context,
+// vector, CVodeCreate, CVodeInit, tolerances, matrix + linear solver, Jacobian, user data,
+// constraints, CVode loop, statistics; every handle is owned by a unique_ptr with its deleter and
+// the context is freed last. Non-negativity is enforced by CVodeSetConstraints, never by
+// clipping inside the right-hand side.
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sundials/sundials_types.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include "pbm_macro/model.hpp"
+
+namespace admix::pbm {
+namespace {
+
+// RAII holders: SUNDIALS handle types are pointers to opaque structs.
+struct ContextDeleter {
+  void operator()(std::remove_pointer_t<SUNContext>* c) const {
+    SUNContext ctx = c;
+    SUNContext_Free(&ctx);
+  }
+};
+struct VectorDeleter {
+  void operator()(std::remove_pointer_t<N_Vector>* v) const { N_VDestroy(v); }
+};
+struct MatrixDeleter {
+  void operator()(std::remove_pointer_t<SUNMatrix>* m) const { SUNMatDestroy(m); }
+};
+struct SolverDeleter {
+  void operator()(std::remove_pointer_t<SUNLinearSolver>* s) const { SUNLinSolFree(s); }
+};
+using ContextPtr = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter>;
+using VectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorDeleter>;
+using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter>;
+using SolverPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, SolverDeleter>;
+struct CvodeDeleter {
+  void operator()(void* mem) const { CVodeFree(&mem); }
+};
+
+void check(int flag, const char* call) {
+  if (flag < 0) throw std::runtime_error(std::string("CVODE: ") + call + " failed with flag " + std::to_string(flag));
+}
+
+int rhs_callback(sunrealtype, N_Vector y, N_Vector ydot, void* user) {
+  static_cast<const Model*>(user)->rhs(N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+  return 0;
+}
+
+int jac_callback(sunrealtype, N_Vector y, N_Vector, SUNMatrix j, void* user, N_Vector, N_Vector, N_Vector) {
+  static_cast<const Model*>(user)->jacobian(N_VGetArrayPointer(y), SUNDenseMatrix_Data(j), SUNDenseMatrix_Rows(j));
+  return 0;
+}
+
+}  // namespace
+
+MeanFieldResult solve_mean_field(const Problem& problem, const SolverOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  const Model model(problem);
+  const sunindextype n = model.size();
+  MeanFieldResult res;
+  res.cluster_pivots = model.clusters().pivots();
+  res.carrier_pivots = model.loads().pivots();
+
+  // The context is declared first so that it is destroyed last.
+  SUNContext raw_ctx = nullptr;
+  check(SUNContext_Create(nullptr, &raw_ctx), "SUNContext_Create");
+  const ContextPtr ctx(raw_ctx);
+  const VectorPtr y(N_VNew_Serial(n, raw_ctx));
+  const VectorPtr abstol(N_VNew_Serial(n, raw_ctx));
+  const VectorPtr constraints(N_VNew_Serial(n, raw_ctx));
+  if (!y || !abstol || !constraints) throw std::runtime_error("CVODE: cannot allocate vectors");
+  double* yd = N_VGetArrayPointer(y.get());
+  double* ad = N_VGetArrayPointer(abstol.get());
+  const auto& y0 = model.initial_state();
+  const auto& scale = model.scale();
+  for (sunindextype i = 0; i < n; ++i) {
+    yd[i] = y0[static_cast<std::size_t>(i)];
+    ad[i] = options.atol * scale[static_cast<std::size_t>(i)];
+  }
+  N_VConst(1.0, constraints.get());  // every state >= 0
+
+  const MatrixPtr a(SUNDenseMatrix(n, n, raw_ctx));
+  const SolverPtr ls(SUNLinSol_Dense(y.get(), a.get(), raw_ctx));
+  if (!a || !ls) throw std::runtime_error("CVODE: cannot allocate the dense matrix or solver");
+  // Declared after the solver objects so that CVodeFree runs before they are freed.
+  std::unique_ptr<void, CvodeDeleter> mem(CVodeCreate(CV_BDF, raw_ctx));
+  if (!mem) throw std::runtime_error("CVODE: CVodeCreate failed");
+  check(CVodeInit(mem.get(), rhs_callback, 0.0, y.get()), "CVodeInit");
+  check(CVodeSVtolerances(mem.get(), options.rtol, abstol.get()), "CVodeSVtolerances");
+  check(CVodeSetLinearSolver(mem.get(), ls.get(), a.get()), "CVodeSetLinearSolver");
+  if (options.analytic_jacobian) check(CVodeSetJacFn(mem.get(), jac_callback), "CVodeSetJacFn");
+  check(CVodeSetUserData(mem.get(), const_cast<Model*>(&model)), "CVodeSetUserData");
+  check(CVodeSetMaxNumSteps(mem.get(), options.max_steps), "CVodeSetMaxNumSteps");
+  if (options.constraints) check(CVodeSetConstraints(mem.get(), constraints.get()), "CVodeSetConstraints");
+
+  const double drug0 = model.drug_per_carrier(yd);
+  const double carriers0 = model.carrier_number(yd);
+  const auto record = [&](double t) {
+    Sample s = model.observe(t, yd);
+    res.mass_drift = std::max(res.mass_drift, std::abs(s.drug_per_carrier - drug0) / drug0);
+    res.carrier_drift = std::max(res.carrier_drift, std::abs(s.carrier_number - carriers0));
+    double top = 0.0;
+    const Layout& L = model.layout();
+    for (int t2 = 0; t2 < L.n_types; ++t2) top += yd[L.carrier(t2, L.n_loads - 1)];
+    res.top_fraction = std::max(res.top_fraction, top);
+    res.samples.push_back(s);
+    res.cluster_distribution.emplace_back(yd, yd + L.n_clusters);
+    res.carrier_distribution.emplace_back(yd + L.carrier(0, 0), yd + L.carrier(0, 0) + L.n_types * L.n_loads);
+  };
+  record(0.0);
+  sunrealtype t = 0.0;
+  for (double tout : problem.output_times) {
+    const int flag = CVode(mem.get(), tout, y.get(), &t, CV_NORMAL);
+    if (flag < 0)
+      throw std::runtime_error("CVODE failed at t = " + std::to_string(t) + " (flag " + std::to_string(flag) +
+                               ", " + CVodeGetReturnFlagName(flag) + ")");
+    record(tout);
+  }
+
+  long v = 0;
+  auto& st = res.stats;
+  CVodeGetNumSteps(mem.get(), &v), st.steps = v;
+  CVodeGetNumRhsEvals(mem.get(), &v), st.rhs_evaluations = v;
+  CVodeGetNumLinRhsEvals(mem.get(), &v), st.rhs_evaluations += v;  // difference-quotient Jacobian
+  CVodeGetNumJacEvals(mem.get(), &v), st.jacobian_evaluations = v;
+  CVodeGetNumLinSolvSetups(mem.get(), &v), st.linear_setups = v;
+  CVodeGetNumNonlinSolvIters(mem.get(), &v), st.nonlinear_iterations = v;
+  CVodeGetNumNonlinSolvConvFails(mem.get(), &v), st.nonlinear_failures = v;
+  CVodeGetNumErrTestFails(mem.get(), &v), st.error_test_failures = v;
+  int order = 0;
+  CVodeGetLastOrder(mem.get(), &order), st.last_order = order;
+  sunrealtype h = 0.0;
+  CVodeGetLastStep(mem.get(), &h), st.last_step = h;
+  st.n_states = n;
+  st.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return res;
+}
+
+void apply_collision_stats(const records::CollisionStats& stats, double reference_frequency_hz, Problem& problem) {
+  if (!(reference_frequency_hz > 0.0)) throw InputError("reference_frequency", "must be > 0");
+  if (stats.carrier_carrier_rate_per_s < 0.0) throw InputError("collision_stats.carrier_carrier_rate", "negative rate");
+  if (stats.agglomerate_carrier_rate_per_s < 0.0)
+    throw InputError("collision_stats.agglomerate_carrier_rate", "negative rate");
+  problem.rates.exchange = stats.carrier_carrier_rate_per_s / reference_frequency_hz;
+  problem.rates.impact = stats.agglomerate_carrier_rate_per_s / reference_frequency_hz;
+  if (!stats.speed_probability.empty()) {
+    problem.speeds.bin_edges_m_s = stats.speed_bin_edges_m_s;
+    problem.speeds.probability = stats.speed_probability;
+  }
+  if (stats.n_carriers > 0) problem.population.n_carriers = stats.n_carriers;
+}
+
+}  // namespace admix::pbm

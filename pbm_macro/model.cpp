@@ -1,0 +1,218 @@
+// SPDX-License-Identifier: MIT
+// Mean-field model: state layout, initial state, right-hand side, analytic Jacobian and the
+// observables of DESIGN.md §6/§8 (mu, S2, sigma^2 with the N_c/(N_c - 1) convention and
+// n_bar = all drug / N_c, M = 1 - sigma^2/sigma_0^2, SAC from H, free fraction).
+#include "pbm_macro/model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace admix::pbm {
+
+void TermList::begin(int p, int q) {
+  p_ = p;
+  q_ = q;
+  pending_.clear();
+}
+
+void TermList::add(int index, double value) { pending_.push_back({index, value}); }
+
+void TermList::end() {
+  std::sort(pending_.begin(), pending_.end(), [](const Entry& a, const Entry& b) { return a.index < b.index; });
+  Term t{p_, q_, static_cast<int>(entries.size()), 0};
+  for (std::size_t r = 0; r < pending_.size();) {
+    Entry e = pending_[r++];
+    while (r < pending_.size() && pending_[r].index == e.index) e.value += pending_[r++].value;
+    if (e.value != 0.0) entries.push_back(e);
+  }
+  t.end = static_cast<int>(entries.size());
+  if (t.end > t.begin) terms.push_back(t);
+}
+
+double first_layer_count(double cap, double k) {
+  if (!std::isfinite(cap)) return k;
+  // Random sequential arrival: a new drug lands in the first layer with probability 1 - h/cap,
+  // so dh/dk = 1 - h/cap and h(k) = cap (1 - exp(-k/cap)).
+  return -cap * std::expm1(-k / cap);
+}
+
+double first_layer_capacity(const Population& pop, int t) {
+  const auto& type = pop.types[static_cast<std::size_t>(t)];
+  const double cap = type.first_layer_capacity;
+  if (cap < 0.0) return std::numeric_limits<double>::infinity();
+  if (cap > 0.0) return cap;
+  // Random sequential adsorption of discs jams at 54.7 % of the projected area.
+  const double ratio = type.radius_m / pop.drug_radius_m;
+  return 0.547 * 4.0 * ratio * ratio;
+}
+
+double ModelContext::first_layer(int t, double k) const {
+  return first_layer_count(capacity[static_cast<std::size_t>(t)], k);
+}
+
+long largest_initial_cluster(const Problem& problem) {
+  long n0 = 1;
+  for (int s : problem.population.cluster_sizes) n0 = std::max<long>(n0, s);
+  return n0;
+}
+
+long automatic_carrier_top(const Problem& problem) {
+  const auto& pop = problem.population;
+  double max_load = 0.0, nbar = 0.0;
+  for (const auto& t : pop.types)
+    for (std::size_t i = 0; i < t.initial_loads.size(); ++i) {
+      max_load = std::max(max_load, t.initial_loads[i]);
+      nbar += t.fraction * t.initial_probability[i] * t.initial_loads[i];
+    }
+  for (std::size_t i = 0; i < pop.cluster_sizes.size(); ++i) nbar += pop.cluster_sizes[i] * pop.cluster_per_carrier[i];
+  const double n0 = static_cast<double>(largest_initial_cluster(problem));
+  // Room for the spread of a compound-Poisson load (about 10 standard deviations) above the
+  // largest of the initial load and the mean, so that overflow stays far below the tolerances.
+  const double top = std::max(max_load, nbar) + 10.0 * std::sqrt((nbar + 1.0) * (n0 + 1.0)) + 2.0 * n0 + 16.0;
+  return static_cast<long>(std::ceil(top));
+}
+
+Model::Model(const Problem& problem) : problem_(problem) {
+  validate(problem);
+  const auto& pop = problem.population;
+  const long n0 = largest_initial_cluster(problem);
+  const long ctop = problem.cluster_grid.top > 0 ? problem.cluster_grid.top : n0;
+  if (ctop < n0)
+    throw InputError("cluster_grid.top", "cluster grid top " + std::to_string(ctop) +
+                                             " is below the agglomerate size N_0 = " + std::to_string(n0));
+  ctx_.clusters = make_grid(problem.cluster_grid, 1, ctop, "cluster_grid");
+  double max_load = 0.0;
+  for (const auto& t : pop.types)
+    for (double k : t.initial_loads) max_load = std::max(max_load, k);
+  const long ltop = problem.carrier_grid.top > 0 ? problem.carrier_grid.top : automatic_carrier_top(problem);
+  if (static_cast<double>(ltop) < max_load)
+    throw InputError("carrier_grid.top", "carrier grid top " + std::to_string(ltop) +
+                                             " is below the largest initial load " + std::to_string(max_load));
+  ctx_.loads = make_grid(problem.carrier_grid, 0, ltop, "carrier_grid");
+  const int n_types = static_cast<int>(pop.types.size());
+  ctx_.layout = Layout{ctx_.clusters.size(), n_types, ctx_.loads.size()};
+  ctx_.n_carriers = pop.n_carriers;
+  ctx_.finite = pop.finite_size_correction;
+  ctx_.debris = 0;
+  for (int t = 0; t < n_types; ++t) {
+    ctx_.type_fraction.push_back(pop.types[static_cast<std::size_t>(t)].fraction);
+    ctx_.capacity.push_back(first_layer_capacity(pop, t));
+  }
+
+  // Initial state: every given value shared onto its pivots; S2 and H exact.
+  const Layout& L = ctx_.layout;
+  y0_.assign(static_cast<std::size_t>(L.size()), 0.0);
+  std::vector<Share> sh;
+  for (std::size_t i = 0; i < pop.cluster_sizes.size(); ++i) {
+    sh.clear();
+    ctx_.clusters.share(pop.cluster_sizes[i], pop.cluster_per_carrier[i], sh);
+    for (const auto& s : sh) y0_[static_cast<std::size_t>(L.cluster(s.index))] += s.weight;
+  }
+  for (int t = 0; t < n_types; ++t) {
+    const auto& type = pop.types[static_cast<std::size_t>(t)];
+    for (std::size_t i = 0; i < type.initial_loads.size(); ++i) {
+      const double k = type.initial_loads[i];
+      const double w = type.fraction * type.initial_probability[i];
+      sh.clear();
+      ctx_.loads.share(k, w, sh);
+      for (const auto& s : sh) y0_[static_cast<std::size_t>(L.carrier(t, s.index))] += s.weight;
+      y0_[static_cast<std::size_t>(L.s2(t))] += w * k * k;
+      y0_[static_cast<std::size_t>(L.h(t))] += w * ctx_.first_layer(t, k);
+    }
+  }
+  // Typical magnitudes for the absolute tolerances.
+  const double nbar = drug_per_carrier(y0_.data());
+  scale_.assign(y0_.size(), 1.0);
+  for (int t = 0; t < n_types; ++t) {
+    scale_[static_cast<std::size_t>(L.s2(t))] = std::max({1.0, y0_[static_cast<std::size_t>(L.s2(t))], nbar * nbar});
+    scale_[static_cast<std::size_t>(L.h(t))] = std::max(1.0, nbar);
+  }
+
+  add_impact_terms(problem, ctx_, terms_);
+  add_deposition_terms(problem, ctx_, terms_);
+  add_detachment_terms(problem, ctx_, terms_);
+  add_exchange_terms(problem, ctx_, terms_);
+}
+
+void Model::rhs(const double* y, double* f) const {
+  std::fill(f, f + size(), 0.0);
+  const Entry* e = terms_.entries.data();
+  for (const Term& t : terms_.terms) {
+    const double w = t.q >= 0 ? y[t.p] * y[t.q] : y[t.p];
+    if (w == 0.0) continue;
+    for (int i = t.begin; i < t.end; ++i) f[e[i].index] += w * e[i].value;
+  }
+}
+
+void Model::jacobian(const double* y, double* jac, long ld) const {
+  const long n = size();
+  for (long c = 0; c < n; ++c) std::fill(jac + c * ld, jac + c * ld + n, 0.0);
+  const Entry* e = terms_.entries.data();
+  for (const Term& t : terms_.terms) {
+    double* col_p = jac + static_cast<long>(t.p) * ld;
+    if (t.q < 0) {
+      for (int i = t.begin; i < t.end; ++i) col_p[e[i].index] += e[i].value;
+      continue;
+    }
+    double* col_q = jac + static_cast<long>(t.q) * ld;
+    const double yp = y[t.p], yq = y[t.q];
+    for (int i = t.begin; i < t.end; ++i) {
+      col_p[e[i].index] += e[i].value * yq;
+      col_q[e[i].index] += e[i].value * yp;
+    }
+  }
+}
+
+double Model::drug_per_carrier(const double* y) const {
+  const Layout& L = ctx_.layout;
+  double m = 0.0;
+  for (int l = 0; l < L.n_clusters; ++l) m += ctx_.clusters[l] * y[L.cluster(l)];
+  for (int t = 0; t < L.n_types; ++t)
+    for (int j = 0; j < L.n_loads; ++j) m += ctx_.loads[j] * y[L.carrier(t, j)];
+  return m;
+}
+
+double Model::carrier_number(const double* y) const {
+  const Layout& L = ctx_.layout;
+  double c = 0.0;
+  for (int t = 0; t < L.n_types; ++t)
+    for (int j = 0; j < L.n_loads; ++j) c += y[L.carrier(t, j)];
+  return c;
+}
+
+Sample Model::observe(double time, const double* y) const {
+  const Layout& L = ctx_.layout;
+  const auto& pop = problem_.population;
+  Sample s;
+  s.time = time;
+  double free_mass = 0.0;
+  for (int l = 0; l < L.n_clusters; ++l) free_mass += ctx_.clusters[l] * y[L.cluster(l)];
+  double sac = 0.0;
+  for (int t = 0; t < L.n_types; ++t) {
+    for (int j = 0; j < L.n_loads; ++j) {
+      const double c = y[L.carrier(t, j)];
+      s.mean_load += ctx_.loads[j] * c;
+      s.grid_second_moment += ctx_.loads[j] * ctx_.loads[j] * c;
+      s.carrier_number += c;
+    }
+    s.second_moment += y[L.s2(t)];
+    const double rc = pop.types[static_cast<std::size_t>(t)].radius_m;
+    sac += y[L.h(t)] * pop.drug_radius_m * pop.drug_radius_m / (4.0 * rc * rc);
+  }
+  // Carrier fractions sum to one, so "per carrier" moments need no division by the count.
+  const double nbar = free_mass + s.mean_load;
+  const double n = pop.n_carriers;
+  s.drug_per_carrier = nbar;
+  s.variance_attached = s.second_moment - s.mean_load * s.mean_load;
+  s.sigma2 = n / (n - 1.0) * (s.second_moment - 2.0 * nbar * s.mean_load + nbar * nbar);
+  s.sigma0_sq = n / (n - 1.0) * nbar * nbar;
+  s.mixing_index = 1.0 - s.sigma2 / s.sigma0_sq;
+  s.sac_percent = 100.0 * sac;
+  s.free_fraction = free_mass / nbar;
+  s.min_state = y[0] / scale_[0];
+  for (int i = 1; i < size(); ++i) s.min_state = std::min(s.min_state, y[i] / scale_[static_cast<std::size_t>(i)]);
+  return s;
+}
+
+}  // namespace admix::pbm

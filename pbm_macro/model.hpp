@@ -1,0 +1,104 @@
+// SPDX-License-Identifier: MIT
+// The mean-field population balance as data (DESIGN.md §8). Every event contributes terms of the
+// form rate * y_p * y_q * e (or rate * y_p * e), where e is a sparse vector of state increments
+// (fixed-pivot shares of the outcome, cluster fragments, S2 and H increments). The right-hand side
+// is the sum of those terms and the analytic Jacobian follows from the product rule, so both come
+// from one description. State layout: free clusters A_l, carriers C_tj (type-major), the exact
+// second moment S2_t and the first-layer count H_t per carrier type; numbers per carrier.
+#pragma once
+
+#include <vector>
+
+#include "pbm_macro/grid.hpp"
+#include "pbm_macro/pbm.hpp"
+
+namespace admix::pbm {
+
+struct Layout {
+  int n_clusters = 0, n_types = 0, n_loads = 0;
+  int cluster(int l) const { return l; }
+  int carrier(int t, int j) const { return n_clusters + t * n_loads + j; }
+  int s2(int t) const { return n_clusters + n_types * n_loads + t; }
+  int h(int t) const { return n_clusters + n_types * n_loads + n_types + t; }
+  int size() const { return n_clusters + n_types * (n_loads + 2); }
+};
+
+struct Entry {
+  int index = 0;
+  double value = 0.0;
+};
+
+struct Term {
+  int p = 0;
+  int q = -1;  // -1: linear in y_p
+  int begin = 0, end = 0;
+};
+
+// Collects terms; entries of one term are merged by index and exact zeros dropped.
+class TermList {
+ public:
+  void begin(int p, int q = -1);
+  void add(int index, double value);
+  void end();
+  std::vector<Term> terms;
+  std::vector<Entry> entries;
+
+ private:
+  std::vector<Entry> pending_;
+  int p_ = 0, q_ = -1;
+};
+
+// What the term builders need to know (built once from the Problem).
+struct ModelContext {
+  Layout layout;
+  Grid clusters, loads;
+  std::vector<double> type_fraction;   // phi_t
+  std::vector<double> capacity;        // first-layer capacity per type (inf: every drug counts)
+  double n_carriers = 0.0;
+  bool finite = false;
+  int debris = 0;                      // cluster index of size 1
+  double first_layer(int t, double k) const;
+};
+
+void add_impact_terms(const Problem& problem, ModelContext& ctx, TermList& out);
+void add_deposition_terms(const Problem& problem, ModelContext& ctx, TermList& out);
+void add_detachment_terms(const Problem& problem, ModelContext& ctx, TermList& out);
+void add_exchange_terms(const Problem& problem, ModelContext& ctx, TermList& out);
+
+class Model {
+ public:
+  explicit Model(const Problem& problem);
+
+  const Layout& layout() const { return ctx_.layout; }
+  const Grid& clusters() const { return ctx_.clusters; }
+  const Grid& loads() const { return ctx_.loads; }
+  int size() const { return ctx_.layout.size(); }
+  const std::vector<double>& initial_state() const { return y0_; }
+  const std::vector<double>& scale() const { return scale_; }
+  std::size_t n_terms() const { return terms_.terms.size(); }
+  std::size_t n_entries() const { return terms_.entries.size(); }
+
+  void rhs(const double* y, double* f) const;
+  // Dense Jacobian, column-major with leading dimension `ld` (overwritten).
+  void jacobian(const double* y, double* jac, long ld) const;
+  Sample observe(double t, const double* y) const;
+  double drug_per_carrier(const double* y) const;
+  double carrier_number(const double* y) const;
+
+ private:
+  Problem problem_;
+  ModelContext ctx_;
+  TermList terms_;
+  std::vector<double> y0_, scale_;
+};
+
+// First-layer capacity of carrier type t (0 in the input: random sequential adsorption limit
+// 0.547 * 4 R_c^2 / R_f^2; negative: unlimited) and the first-layer count of a load k.
+double first_layer_capacity(const Population& population, int t);
+double first_layer_count(double capacity, double k);
+
+// Exact carrier-grid top chosen when GridDef::top is 0.
+long automatic_carrier_top(const Problem& problem);
+long largest_initial_cluster(const Problem& problem);
+
+}  // namespace admix::pbm
