@@ -26,6 +26,9 @@ endfunction()
 
 admix_dem_part(contact)
 admix_dem_part(shapes GSL::gsl)
+# Convex hulls for the convexity metric; CGAL is included by one file only (shapes/convex_hull.cpp).
+find_package(CGAL REQUIRED)
+target_link_libraries(admix_dem_shapes PRIVATE CGAL::CGAL)
 admix_dem_part(engine admix_dem_contact)
 admix_dem_part(scenes admix_dem_engine admix_dem_shapes)
 
