@@ -39,6 +39,27 @@ struct BoundedFit {
   double aic = 0.0;
   double gof_p = 1.0;   // parametric-bootstrap goodness-of-fit p-value
   int n_samples = 0;
+  // Added by kernels_fit (defaults keep older readers valid):
+  int n_zeros = 0;      // samples exactly 0 and exactly 1
+  int n_ones = 0;
+  Interval p0_ci, p1_ci;  // BCa intervals of the inflation probabilities (ZeroOneInflatedBeta)
+  // Regression inputs: logit of the Beta-part mean a/(a+b) and log of the precision a+b, with
+  // bootstrap standard errors (the weights of the regression across conditions).
+  double logit_mean = 0.0;
+  double logit_mean_se = 0.0;
+  double log_precision = 0.0;
+  double log_precision_se = 0.0;
+  // Family comparison on this sample, indexed by BoundedFamily: AIC (on the common count scale
+  // where counts exist; +inf where the family cannot describe the data) and GoF p-value (NaN
+  // where not computed).
+  std::vector<double> candidate_aic;
+  std::vector<double> candidate_gof_p;
+  double gof_statistic = 0.0;    // Kolmogorov-Smirnov distance of the data to the fitted CDF
+  int gof_replicates = 0;
+  int bootstrap_replicates = 0;
+  int bootstrap_failures = 0;    // replicates whose refit did not converge (left out)
+  bool converged = true;
+  bool at_bound = false;         // the optimum lies on a parameter bound
 };
 
 // Sizes of the fragments other than the largest, as fractions x = n / N_0 of the agglomerate.
@@ -48,6 +69,14 @@ struct FragmentSizeFit {
   std::vector<double> probability;  // per bin, sums to 1 when any fragments were seen
   double mean_count = 0.0;          // mean number of secondary fragments per impact
   double mean_mass_fraction = 0.0;  // mean of sum(secondary sizes) / N_0
+  // Added by kernels_fit: bin edges in primary counts (same bins as bin_edges * N_0), the
+  // mass-weighted bin probabilities, and a discrete power law P(s) ~ s^-tau on s = 1..N_0 - 1
+  // fitted by maximum likelihood, with a BCa interval from resampling impacts.
+  std::vector<double> bin_edges_primaries;
+  std::vector<double> mass_probability;
+  int n_fragments = 0;              // secondary fragments seen in all impacts of the group
+  double power_law_exponent = 0.0;
+  Interval power_law_exponent_ci;
 };
 
 // One condition: a carrier and an impact speed.
@@ -62,6 +91,11 @@ struct KernelGroup {
   BoundedFit capture;
   BoundedFit largest_fragment;
   FragmentSizeFit fragments;
+  // Added by kernels_fit.
+  int n_impacts = 0;
+  std::vector<std::string> descriptor_names;  // names of carrier_descriptors
+  std::string data_hash;  // FNV-1a 64 (hex) of the group's impact outcomes, in input order
+  std::string source;     // file (or table) the impacts came from
 };
 
 // Parameters as smooth functions of the conditions:
@@ -73,6 +107,17 @@ struct ParameterRegression {
   std::vector<double> precision_coefficients;  // log of a + b
   std::vector<double> covariance;              // row-major over (mean..., precision...)
   double residual_deviance = 0.0;
+  // Added by kernels_fit: a random-effects meta-regression of the per-group estimates
+  // (weights 1 / (se^2 + tau^2)); tau^2 is the between-condition variance not explained by the
+  // predictors, part of every prediction interval.
+  int n_groups = 0;
+  int dof = 0;                                 // n_groups - number of predictors
+  double mean_residual_variance = 0.0;         // tau^2 of logit(mean)
+  double precision_residual_variance = 0.0;    // tau^2 of log(precision)
+  double precision_residual_deviance = 0.0;
+  std::vector<double> predictor_min;           // range of each predictor over the fitted groups
+  std::vector<double> predictor_max;
+  std::string note;                            // why predictors were dropped or the model is empty
 };
 
 struct KernelSet {
@@ -84,6 +129,11 @@ struct KernelSet {
   std::vector<std::string> source_files;
   std::vector<std::string> source_hashes;  // one per source file
   std::uint64_t seed = 0;
+  // Added by kernels_fit.
+  BoundedFamily largest_fragment_family = BoundedFamily::BetaBinomial;
+  double confidence = 0.95;
+  int bootstrap_replicates = 0;
+  int gof_replicates = 0;
 };
 
 }  // namespace admix::records

@@ -1,0 +1,419 @@
+// SPDX-License-Identifier: MIT
+// The kernel-fitting stage end to end (see fit.hpp): validation of the impact tables, grouping by
+// carrier and speed, family comparison, BCa bootstrap of the chosen family, fragment sizes,
+// regression across conditions, and the refit that adds a carrier.
+#include "kernels_fit/fit.hpp"
+
+#include "kernels_fit/bootstrap.hpp"
+#include "kernels_fit/fragments.hpp"
+#include "kernels_fit/random.hpp"
+#include "kernels_fit/selection.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <map>
+#include <set>
+#include <tuple>
+
+namespace admix::fit {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string format_number(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+std::uint64_t bits_of(double v) {
+  std::uint64_t b = 0;
+  std::memcpy(&b, &v, sizeof b);
+  return b;
+}
+
+// Random streams of a group depend on its identity only, never on its position in the set.
+std::uint64_t group_tag(int carrier_id, const std::string& name, double speed) {
+  return mix64(fnv1a(name) ^ mix64(static_cast<std::uint64_t>(carrier_id)) ^ mix64(bits_of(speed) + 1));
+}
+
+enum Purpose : std::uint64_t { kCaptureBoot = 0x11, kCaptureGof = 0x12, kLargestBoot = 0x21, kLargestGof = 0x22, kFragments = 0x31 };
+
+std::uint64_t stream_of(std::uint64_t tag, Purpose p) { return mix64(tag ^ (static_cast<std::uint64_t>(p) << 56)); }
+
+using GroupKey = std::tuple<int, std::string, double>;
+
+struct GroupData {
+  GroupKey key;
+  std::string label;
+  std::vector<const records::ImpactRecord*> impacts;
+  std::set<std::string> sources;
+  int n_primaries = 0;
+  Sample capture;
+  Sample largest;
+};
+
+void check_tables(const std::vector<ImpactTable>& tables) {
+  std::size_t total = 0;
+  std::string names;
+  for (const auto& t : tables) {
+    if (t.version != records::kImpactTableVersion) {
+      throw FitError(t.source.empty() ? "impact table" : t.source,
+                     "impact table layout version " + std::to_string(t.version) + "; this build reads version " +
+                         std::to_string(records::kImpactTableVersion) + " only (re-run the impact sweep or convert the file)");
+    }
+    total += t.impacts.size();
+    names += (names.empty() ? "" : ", ") + (t.source.empty() ? std::string("impact table") : t.source);
+  }
+  if (total == 0) throw FitError(names.empty() ? "impact table" : names, "the impact table is empty: no impacts to fit");
+}
+
+// Checks one group and builds its two samples; every message names the group.
+void prepare_group(GroupData& g, const FitOptions& options) {
+  const auto n = static_cast<int>(g.impacts.size());
+  if (n < options.min_impacts) {
+    throw FitError(g.label, "has " + std::to_string(n) + " impacts; at least " + std::to_string(options.min_impacts) +
+                                " are needed to fit a distribution");
+  }
+  const records::ImpactRecord& first = *g.impacts.front();
+  g.n_primaries = first.n_primaries;
+  g.capture.x.reserve(g.impacts.size());
+  std::set<std::uint64_t> seeds;
+  bool counts = g.n_primaries > 0;
+  for (std::size_t i = 0; i < g.impacts.size(); ++i) {
+    const records::ImpactRecord& r = *g.impacts[i];
+    const std::string which = "impact " + std::to_string(i) + " (seed " + std::to_string(r.seed) + ")";
+    if (!seeds.insert(r.seed).second) {
+      throw FitError(g.label, which + " appears twice (a shard merged twice?)");
+    }
+    if (r.n_primaries != g.n_primaries) {
+      throw FitError(g.label, which + " has N_0 = " + std::to_string(r.n_primaries) + ", the group's first impact " +
+                                  std::to_string(g.n_primaries) + "; one group needs one agglomerate size");
+    }
+    if (r.descriptor_names != first.descriptor_names || r.carrier_descriptors != first.carrier_descriptors) {
+      throw FitError(g.label, which + " has other shape descriptors than the group's first impact");
+    }
+    for (const auto& [name, v] : {std::pair<const char*, double>{"capture ratio", r.capture_ratio},
+                                  std::pair<const char*, double>{"largest-fragment fraction", r.largest_fragment_fraction}}) {
+      if (!std::isfinite(v) || v < 0.0 || v > 1.0) {
+        throw FitError(g.label, which + ": " + name + " = " + format_number(v) + " is not a number in [0, 1]");
+      }
+    }
+    g.capture.x.push_back(r.capture_ratio);
+    g.largest.x.push_back(r.largest_fragment_fraction);
+    if (counts) {
+      const double expected = r.capture_ratio * g.n_primaries;
+      if (std::abs(expected - r.n_captured) > 0.5 || r.n_captured < 0 || r.n_captured > g.n_primaries) {
+        throw FitError(g.label, which + ": n_captured = " + std::to_string(r.n_captured) + " disagrees with capture ratio x N_0 = " +
+                                    format_number(expected));
+      }
+      g.capture.k.push_back(r.n_captured);
+      g.largest.k.push_back(static_cast<int>(std::lround(r.largest_fragment_fraction * g.n_primaries)));
+      for (int s : r.fragment_sizes) {
+        if (s < 1 || s > g.n_primaries) {
+          throw FitError(g.label, which + ": fragment of " + std::to_string(s) + " primaries outside 1..N_0 = " +
+                                      std::to_string(g.n_primaries));
+        }
+      }
+    }
+  }
+  if (counts) {
+    g.capture.n_trials = g.n_primaries;
+    g.largest.n_trials = g.n_primaries;
+  }
+  for (const auto& [name, s] : {std::pair<const char*, const Sample*>{"capture ratio", &g.capture},
+                                std::pair<const char*, const Sample*>{"largest-fragment fraction", &g.largest}}) {
+    const auto [lo, hi] = std::minmax_element(s->x.begin(), s->x.end());
+    if (*lo == *hi) {
+      throw FitError(g.label, std::string(name) + " is " + format_number(*lo) + " in all " + std::to_string(n) +
+                                  " impacts; no distribution can be fitted to identical values");
+    }
+  }
+}
+
+std::vector<GroupData> collect_groups(const std::vector<ImpactTable>& tables, const FitOptions& options) {
+  check_tables(tables);
+  std::map<GroupKey, GroupData> by_key;
+  for (const auto& t : tables) {
+    for (const auto& r : t.impacts) {
+      if (!std::isfinite(r.speed_m_s) || r.speed_m_s <= 0.0) {
+        throw FitError(group_label(r.carrier_id, r.carrier_name, r.speed_m_s),
+                       "impact (seed " + std::to_string(r.seed) + ") has no positive impact speed");
+      }
+      GroupKey key{r.carrier_id, r.carrier_name, r.speed_m_s};
+      GroupData& g = by_key[key];
+      g.key = key;
+      g.label = group_label(r.carrier_id, r.carrier_name, r.speed_m_s);
+      g.impacts.push_back(&r);
+      g.sources.insert(t.source);
+    }
+  }
+  std::vector<GroupData> groups;
+  for (auto& [key, g] : by_key) {
+    prepare_group(g, options);
+    groups.push_back(std::move(g));
+  }
+  return groups;
+}
+
+std::string data_hash(const GroupData& g) {
+  std::uint64_t h = 0xCBF29CE484222325ull;
+  auto add = [&h](const void* p, std::size_t n) { h = fnv1a(std::string_view(static_cast<const char*>(p), n), h); };
+  for (const records::ImpactRecord* r : g.impacts) {
+    add(&r->seed, sizeof r->seed);
+    add(&r->capture_ratio, sizeof r->capture_ratio);
+    add(&r->largest_fragment_fraction, sizeof r->largest_fragment_fraction);
+    add(&r->n_captured, sizeof r->n_captured);
+    add(r->fragment_sizes.data(), r->fragment_sizes.size() * sizeof(int));
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+GofOptions gof_options(const FitOptions& o, std::uint64_t stream) {
+  GofOptions g;
+  g.replicates = o.gof_replicates;
+  g.seed = o.seed;
+  g.stream = stream;
+  g.threads = o.threads;
+  return g;
+}
+
+// The chosen family's fit with its BCa intervals, plus the comparison's diagnostics.
+records::BoundedFit finish_fit(const Sample& s, const FamilyComparison& comparison, BoundedFamily family,
+                               const FitOptions& options, std::uint64_t stream) {
+  const FamilyFit& ff = comparison.fits[static_cast<std::size_t>(family)];
+  if (!ff.admissible) throw std::runtime_error(std::string(family_name(family)) + " does not fit: " + ff.reason);
+  records::BoundedFit out;
+  out.family = family;
+  out.alpha = ff.params.a;
+  out.beta = ff.params.b;
+  out.p0 = ff.params.p0;
+  out.p1 = ff.params.p1;
+  out.n_trials = family == BoundedFamily::BetaBinomial ? s.n_trials : 0;
+  out.mean = family_mean(ff.params);
+  out.variance = family_variance(ff.params);
+  out.confidence = options.confidence;
+  out.covariance.assign(ff.covariance.data(), ff.covariance.data() + ff.covariance.size());  // symmetric
+  out.log_likelihood = ff.log_likelihood;
+  out.aic = ff.aic;
+  out.n_samples = static_cast<int>(s.x.size());
+  out.converged = ff.converged;
+  out.at_bound = ff.at_bound;
+  const EndpointCounts ends = endpoint_counts(s, std::vector<double>(s.x.size(), 1.0));
+  out.n_zeros = static_cast<int>(ends.zeros);
+  out.n_ones = static_cast<int>(ends.ones);
+  for (int f = 0; f < kFamilyCount; ++f) {
+    out.candidate_aic.push_back(comparison.fits[static_cast<std::size_t>(f)].aic);
+    const GofResult& g = comparison.gof[static_cast<std::size_t>(f)];
+    out.candidate_gof_p.push_back(g.replicates_used > 0 ? g.p_value : std::numeric_limits<double>::quiet_NaN());
+  }
+  const GofResult& gof = comparison.gof[static_cast<std::size_t>(family)];
+  out.gof_p = gof.replicates_used > 0 ? gof.p_value : std::numeric_limits<double>::quiet_NaN();
+  out.gof_statistic = gof.statistic;
+  out.gof_replicates = gof.replicates_used;
+
+  // Statistics: a, b, mean, variance, logit(mu), log(a + b), p0, p1.
+  Sample prepared = s;
+  prepare_logs(prepared);
+  const Statistic stat = [&prepared, family](const std::vector<double>& w, Eigen::VectorXd& v) {
+    const FamilyFit f = fit_family(family, prepared, w, false);
+    if (!f.admissible || !f.converged) return false;
+    const double mu = f.params.a / (f.params.a + f.params.b);
+    v << f.params.a, f.params.b, family_mean(f.params), family_variance(f.params), std::log(mu / (1.0 - mu)),
+        std::log(f.params.a + f.params.b), f.params.p0, f.params.p1;
+    return true;
+  };
+  BootstrapOptions b;
+  b.replicates = options.bootstrap_replicates;
+  b.confidence = options.confidence;
+  b.jackknife_max_blocks = options.jackknife_max_blocks;
+  b.seed = options.seed;
+  b.stream = stream;
+  b.threads = options.threads;
+  const BootstrapResult r = bca_bootstrap(static_cast<int>(s.x.size()), 8, stat, b);
+  out.alpha_ci = r.intervals[0];
+  out.beta_ci = r.intervals[1];
+  out.mean_ci = r.intervals[2];
+  out.variance_ci = r.intervals[3];
+  out.p0_ci = r.intervals[6];
+  out.p1_ci = r.intervals[7];
+  out.logit_mean = r.estimate[4];
+  out.logit_mean_se = r.standard_error[4];
+  out.log_precision = r.estimate[5];
+  out.log_precision_se = r.standard_error[5];
+  out.bootstrap_replicates = options.bootstrap_replicates;
+  out.bootstrap_failures = r.failures;
+  return out;
+}
+
+records::KernelGroup fit_group(const GroupData& g, BoundedFamily capture_family, BoundedFamily largest_family,
+                               const FamilyComparison& cap, const FamilyComparison& lar, const FitOptions& options) {
+  const auto& [carrier_id, name, speed] = g.key;
+  const std::uint64_t tag = group_tag(carrier_id, name, speed);
+  records::KernelGroup out;
+  out.carrier_id = carrier_id;
+  out.carrier_name = name;
+  out.speed_m_s = speed;
+  double delta = 0.0;
+  double gamma = 0.0;
+  for (const auto* r : g.impacts) {
+    delta += r->collision_number;
+    gamma += r->gamma_ratio;
+  }
+  out.collision_number = delta / static_cast<double>(g.impacts.size());
+  out.gamma_ratio = gamma / static_cast<double>(g.impacts.size());
+  out.carrier_descriptors = g.impacts.front()->carrier_descriptors;
+  out.descriptor_names = g.impacts.front()->descriptor_names;
+  out.n_primaries = g.n_primaries;
+  out.n_impacts = static_cast<int>(g.impacts.size());
+  out.data_hash = data_hash(g);
+  for (const auto& s : g.sources) out.source += (out.source.empty() ? "" : ", ") + s;
+  try {
+    out.capture = finish_fit(g.capture, cap, capture_family, options, stream_of(tag, kCaptureBoot));
+  } catch (const std::runtime_error& e) {
+    throw FitError(g.label, std::string("capture ratio: ") + e.what());
+  }
+  try {
+    out.largest_fragment = finish_fit(g.largest, lar, largest_family, options, stream_of(tag, kLargestBoot));
+  } catch (const std::runtime_error& e) {
+    throw FitError(g.label, std::string("largest-fragment fraction: ") + e.what());
+  }
+  if (g.n_primaries > 0) {
+    FragmentOptions fo;
+    fo.exact_bins = options.fragment_exact_bins;
+    fo.bin_ratio = options.fragment_bin_ratio;
+    fo.bootstrap_replicates = options.bootstrap_replicates;
+    fo.confidence = options.confidence;
+    fo.jackknife_max_blocks = options.jackknife_max_blocks;
+    fo.seed = options.seed;
+    fo.stream = stream_of(tag, kFragments);
+    fo.threads = options.threads;
+    out.fragments = fit_fragment_sizes(g.impacts, g.n_primaries, fo);
+  }
+  return out;
+}
+
+struct Compared {
+  FamilyComparison capture;
+  FamilyComparison largest;
+};
+
+Compared compare_group(const GroupData& g, const FitOptions& options) {
+  const auto& [carrier_id, name, speed] = g.key;
+  const std::uint64_t tag = group_tag(carrier_id, name, speed);
+  return {compare_families(g.capture, options.families, gof_options(options, stream_of(tag, kCaptureGof))),
+          compare_families(g.largest, options.families, gof_options(options, stream_of(tag, kLargestGof)))};
+}
+
+// The family with the lowest total AIC over the groups among those admissible in every group.
+BoundedFamily choose_family(const std::vector<GroupData>& groups, const std::vector<const FamilyComparison*>& comps,
+                            const std::vector<BoundedFamily>& candidates, const char* quantity) {
+  double best = kInf;
+  BoundedFamily chosen = BoundedFamily::Beta;
+  std::string why;
+  for (BoundedFamily f : candidates) {
+    double total = 0.0;
+    for (std::size_t i = 0; i < comps.size(); ++i) {
+      const FamilyFit& fit = comps[i]->fits[static_cast<std::size_t>(f)];
+      if (!fit.admissible) {
+        why += std::string(family_name(f)) + " fails in " + groups[i].label + " (" + fit.reason + "); ";
+        total = kInf;
+        break;
+      }
+      total += fit.aic;
+    }
+    if (total < best) {
+      best = total;
+      chosen = f;
+    }
+  }
+  if (!std::isfinite(best)) throw FitError(groups.front().label, std::string("no candidate family describes the ") + quantity + " of every group: " + why);
+  return chosen;
+}
+
+}  // namespace
+
+std::string group_label(int carrier_id, const std::string& carrier_name, double speed_m_s) {
+  return "group carrier '" + carrier_name + "' (id " + std::to_string(carrier_id) + "), V = " + format_number(speed_m_s) + " m/s";
+}
+
+records::BoundedFit fit_bounded(const Sample& s, BoundedFamily family, const FitOptions& options, std::uint64_t stream) {
+  std::vector<BoundedFamily> candidates = options.families;
+  if (std::find(candidates.begin(), candidates.end(), family) == candidates.end()) candidates.push_back(family);
+  const FamilyComparison c = compare_families(s, candidates, gof_options(options, mix64(stream ^ 0x6F6Full)));
+  return finish_fit(s, c, family, options, stream);
+}
+
+records::KernelSet fit_kernels(const std::vector<ImpactTable>& tables, const FitOptions& options) {
+  const std::vector<GroupData> groups = collect_groups(tables, options);
+  std::vector<Compared> compared;
+  compared.reserve(groups.size());
+  for (const auto& g : groups) compared.push_back(compare_group(g, options));
+  std::vector<const FamilyComparison*> cap, lar;
+  for (const auto& c : compared) {
+    cap.push_back(&c.capture);
+    lar.push_back(&c.largest);
+  }
+  records::KernelSet set;
+  set.name = options.name;
+  set.seed = options.seed;
+  set.confidence = options.confidence;
+  set.bootstrap_replicates = options.bootstrap_replicates;
+  set.gof_replicates = options.gof_replicates;
+  set.family = choose_family(groups, cap, options.families, "capture ratio");
+  set.largest_fragment_family = choose_family(groups, lar, options.families, "largest-fragment fraction");
+  for (std::size_t i = 0; i < groups.size(); ++i) {
+    set.groups.push_back(fit_group(groups[i], set.family, set.largest_fragment_family, compared[i].capture,
+                                   compared[i].largest, options));
+  }
+  for (const auto& t : tables) {
+    set.source_files.push_back(t.source);
+    set.source_hashes.push_back(t.hash);
+  }
+  fit_regressions(set, options.speed_variable);
+  return set;
+}
+
+records::KernelSet add_carrier(const records::KernelSet& existing, const std::vector<ImpactTable>& tables,
+                               const FitOptions& options) {
+  // The new groups use the set's own seed, level and bootstrap sizes, so that they are what a
+  // full refit of all the tables would have given them.
+  FitOptions o = options;
+  o.seed = existing.seed;
+  o.confidence = existing.confidence;
+  o.bootstrap_replicates = existing.bootstrap_replicates;
+  o.gof_replicates = existing.gof_replicates;
+  const std::vector<GroupData> groups = collect_groups(tables, o);
+  records::KernelSet set = existing;
+  for (const auto& g : groups) {
+    const auto& [carrier_id, name, speed] = g.key;
+    for (const auto& old : existing.groups) {
+      if (old.carrier_id == carrier_id && old.carrier_name == name && old.speed_m_s == speed) {
+        throw FitError(g.label, "is already in kernel set '" + existing.name + "' (from " + old.source +
+                                    "); refit from all tables to replace it");
+      }
+    }
+    const Compared c = compare_group(g, o);
+    set.groups.push_back(fit_group(g, existing.family, existing.largest_fragment_family, c.capture, c.largest, o));
+  }
+  std::stable_sort(set.groups.begin(), set.groups.end(), [](const records::KernelGroup& a, const records::KernelGroup& b) {
+    return std::tie(a.carrier_id, a.carrier_name, a.speed_m_s) < std::tie(b.carrier_id, b.carrier_name, b.speed_m_s);
+  });
+  for (const auto& t : tables) {
+    set.source_files.push_back(t.source);
+    set.source_hashes.push_back(t.hash);
+  }
+  SpeedVariable sv = options.speed_variable;
+  const auto& names = existing.capture_model.predictor_names;
+  if (sv == SpeedVariable::Auto && std::find(names.begin(), names.end(), "log_speed") != names.end()) sv = SpeedVariable::Speed;
+  fit_regressions(set, sv);
+  return set;
+}
+
+}  // namespace admix::fit
