@@ -17,7 +17,11 @@ option(ADMIX_NATIVE "Tune for the build machine (-march=native)" OFF)
 
 # Warnings for our own targets only (third-party headers are SYSTEM includes).
 add_library(admix_warnings INTERFACE)
-target_compile_options(admix_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local)
+# -Wno-missing-field-initializers: definition structs are filled with designated initializers
+# that rely on default member initializers (STYLE.md §8). -Wno-restrict: GCC 12 false positive
+# in std::string at -O3 (GCC PR105329).
+target_compile_options(admix_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local
+                       -Wno-missing-field-initializers -Wno-restrict)
 if(ADMIX_NATIVE)
   target_compile_options(admix_warnings INTERFACE -march=native)
 endif()

@@ -1,22 +1,115 @@
 // SPDX-License-Identifier: MIT
-// The one table of admix subcommands (STYLE.md: one registry, no lists kept in sync by hand).
+// The one table of admix subcommands (STYLE.md: one registry, no lists kept in sync by hand),
+// and the command-line driver: common options, `admix run CONFIG` dispatch on the config's
+// `job`, and the mapping of errors to exit codes.
 #include "pipeline/commands/registry.hpp"
 
+#include "pipeline/config/config.hpp"
+#include "pipeline/io/provenance.hpp"
+
 #include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <omp.h>
 
 #include <cstdio>
 #include <exception>
+#include <iostream>
+#include <memory>
 
 namespace admix::pipeline {
 
+std::vector<Command> all_commands() {
+  return {
+      make_config_command(),
+  };
+}
+
+const Command* find_command(const std::string& name) {
+  static const std::vector<Command> commands = all_commands();
+  for (const auto& c : commands)
+    if (c.name == name) return &c;
+  return nullptr;
+}
+
+namespace {
+
+void add_common_options(CLI::App& sub, CommonOptions& opts, bool with_config) {
+  if (with_config) sub.add_option("CONFIG", opts.config_file, "TOML config file")->required()->check(CLI::ExistingFile);
+  sub.add_option("--set", opts.overrides, "override a config key: --set key.path=value (repeatable)");
+  sub.add_option("-o,--output", opts.output, "result file (default: the config's output.file)");
+  sub.add_option("--threads", opts.threads, "OpenMP threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  sub.add_flag("--json", opts.json, "print one JSON object with the headline figures as the last line of stdout");
+  sub.add_flag("-q,--quiet", opts.quiet, "no progress output");
+}
+
+int report_input_error(const config::InputError& e) {
+  for (const auto& d : e.diagnostics()) std::fprintf(stderr, "error: %s\n", d.to_string().c_str());
+  std::fprintf(stderr, "admix: %zu input error%s; nothing was written\n", e.diagnostics().size(),
+               e.diagnostics().size() == 1 ? "" : "s");
+  return 2;
+}
+
+int run_with_config(const Command& cmd, const CommonOptions& opts) {
+  if (opts.threads > 0) omp_set_num_threads(opts.threads);
+  const config::Config cfg = config::load_config(cmd.schema(), opts.config_file, opts.overrides);
+  return cmd.run(cfg, opts);
+}
+
+}  // namespace
+
 int run_cli(int argc, char** argv) {
-  CLI::App app{"admix: multi-scale simulator of adhesive mixing for dry powder inhalers"};
-  app.set_version_flag("--version", std::string(ADMIX_VERSION));
+  CLI::App app{"admix: multi-scale simulator of adhesive mixing for dry powder inhalers.\n"
+               "Every subcommand takes --help; configs are TOML with units (see `admix config schema`)."};
+  app.set_version_flag("--version", io::library_versions());
   app.require_subcommand(1);
+
+  CommonOptions opts;
+  for (int i = 0; i < argc; ++i) opts.argv.emplace_back(argv[i]);
+
+  // `admix run CONFIG`: the subcommand is the config's own `job`.
+  CLI::App* run = app.add_subcommand("run", "run a config: the subcommand is the config's top-level `job`");
+  add_common_options(*run, opts, true);
+
+  const std::vector<Command> commands = all_commands();
+  std::vector<std::pair<CLI::App*, const Command*>> subs;
+  for (const auto& cmd : commands) {
+    CLI::App* sub = app.add_subcommand(cmd.name, cmd.help);
+    if (cmd.extra_options) cmd.extra_options(*sub);
+    add_common_options(*sub, opts, static_cast<bool>(cmd.schema));
+    subs.emplace_back(sub, &cmd);
+  }
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+
+  try {
+    if (run->parsed()) {
+      const std::string job = config::read_job(opts.config_file);
+      const Command* cmd = nullptr;
+      for (const auto& c : commands)
+        if (c.name == job && c.schema) cmd = &c;
+      if (!cmd) throw config::InputError(config::Diagnostic{opts.config_file.string(), 0, 0, "job",
+                                                           fmt::format("no subcommand runs job '{}'", job)});
+      return run_with_config(*cmd, opts);
+    }
+    for (const auto& [sub, cmd] : subs) {
+      if (!sub->parsed()) continue;
+      if (cmd->schema) return run_with_config(*cmd, opts);
+      if (opts.threads > 0) omp_set_num_threads(opts.threads);
+      return cmd->run_without_config(opts);
+    }
+  } catch (const config::InputError& e) {
+    return report_input_error(e);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "error: %s\nadmix: bad input; nothing was written\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "admix: run failed: %s\n", e.what());
+    return 1;
   }
   return 0;
 }

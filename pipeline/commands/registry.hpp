@@ -1,14 +1,23 @@
 // SPDX-License-Identifier: MIT
-// The subcommands of `admix`. Each lives in its own pipeline/commands/<name>_command.cpp and is
-// listed once in registry.cpp.
+// The subcommands of `admix`. Each lives in its own pipeline/commands/<name>_command.cpp, which
+// defines its make_<name>_command(); registry.cpp lists them once.
 #pragma once
 
-namespace CLI {
-class App;
-}
+#include "pipeline/commands/command.hpp"
+
+#include <vector>
 
 namespace admix::pipeline {
 
+// One declaration per subcommand (keep alphabetical).
+Command make_config_command();
+
+// Every subcommand, in the order `admix --help` shows them.
+std::vector<Command> all_commands();
+// The subcommand named `name`, or nullptr.
+const Command* find_command(const std::string& name);
+
+// Runs the command line. Exit codes: 0 success, 1 failed run, 2 bad input (all problems listed).
 int run_cli(int argc, char** argv);
 
 }  // namespace admix::pipeline

@@ -1,0 +1,68 @@
+// SPDX-License-Identifier: MIT
+// What a subcommand is: a name, a schema for its config, and a run function on the resolved
+// config. The registry (registry.cpp) gives every subcommand the same options:
+//   CONFIG, --set key.path=value (repeatable), -o/--output, --threads, --json, --quiet.
+#pragma once
+
+#include "pipeline/config/config.hpp"
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace CLI {
+class App;
+}
+
+namespace admix::pipeline {
+
+struct CommonOptions {
+  std::filesystem::path config_file;
+  std::vector<std::string> overrides;  // --set
+  std::filesystem::path output;        // -o; empty: the command's default (from the config)
+  int threads = 0;                     // 0: OpenMP default
+  bool json = false;                   // print one JSON object as the last stdout line
+  bool quiet = false;
+  std::vector<std::string> argv;       // the whole command line, for provenance
+};
+
+struct Command {
+  std::string name;
+  std::string help;
+  // The config schema; nullptr for commands that take no config (they use `extra_options`).
+  std::function<config::Schema()> schema;
+  // Runs on the resolved config. Return the exit code; throw config::InputError for bad input
+  // (exit 2) and std::runtime_error for a failed run (exit 1).
+  std::function<int(const config::Config&, const CommonOptions&)> run;
+  // Optional: extra command-line options/arguments, for commands whose input is not a config
+  // (e.g. `admix fit A.h5 B.h5`). When set and `schema` is null, `run_without_config` is called.
+  std::function<void(CLI::App&)> extra_options;
+  std::function<int(const CommonOptions&)> run_without_config;
+};
+
+// The one-line JSON object of --json: flat keys, numbers/strings/bools/number arrays.
+class JsonLine {
+ public:
+  JsonLine& add(const std::string& key, double value);
+  JsonLine& add(const std::string& key, std::int64_t value);
+  JsonLine& add(const std::string& key, int value) { return add(key, static_cast<std::int64_t>(value)); }
+  JsonLine& add(const std::string& key, bool value);
+  JsonLine& add(const std::string& key, const std::string& value);
+  JsonLine& add(const std::string& key, const char* value) { return add(key, std::string(value)); }
+  JsonLine& add(const std::string& key, const std::vector<double>& values);
+  std::string str() const;
+
+ private:
+  std::vector<std::pair<std::string, std::string>> fields_;
+};
+
+// Prints `line` as the last line of stdout when opts.json, else prints `summary` (human text).
+void emit(const CommonOptions& opts, const JsonLine& line, const std::string& summary);
+
+// The path of the command's result: opts.output if given, else `configured`.
+std::filesystem::path output_path(const CommonOptions& opts, const std::filesystem::path& configured);
+
+}  // namespace admix::pipeline
