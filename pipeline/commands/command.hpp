@@ -34,8 +34,10 @@ struct Command {
   std::string help;
   // The config schema; nullptr for commands that take no config (they use `extra_options`).
   std::function<config::Schema()> schema;
-  // Runs on the resolved config. Return the exit code; throw config::InputError for bad input
-  // (exit 2) and std::runtime_error for a failed run (exit 1).
+  // Runs on the resolved config. Return the exit code. Throw config::InputError for bad input
+  // located in the config (exit 2; use cfg.error(path, msg) to locate it), std::invalid_argument
+  // for other bad input, e.g. from a stage library's validation (exit 2), and
+  // std::runtime_error for a failed run (exit 1).
   std::function<int(const config::Config&, const CommonOptions&)> run;
   // Optional: extra command-line options/arguments, for commands whose input is not a config
   // (e.g. `admix fit A.h5 B.h5`). When set and `schema` is null, `run_without_config` is called.
