@@ -11,8 +11,10 @@
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <vector>
 
 #include <cvode/cvode.h>
+#include <cvode/cvode_proj.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 #include <sundials/sundials_types.h>
@@ -52,13 +54,35 @@ void check(int flag, const char* call) {
   if (flag < 0) throw std::runtime_error(std::string("CVODE: ") + call + " failed with flag " + std::to_string(flag));
 }
 
+struct UserData {
+  const Model* model = nullptr;
+  double rtol = 0.0;
+  const double* atol = nullptr;
+  std::vector<double> w;
+};
+
 int rhs_callback(sunrealtype, N_Vector y, N_Vector ydot, void* user) {
-  static_cast<const Model*>(user)->rhs(N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+  static_cast<UserData*>(user)->model->rhs(N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+  return 0;
+}
+
+
+// CVODE's constraint handling may trim single components of the correction, which would break
+// the linear invariants; this projection (CVODE's projection interface, called after the
+// constraint check of each step) restores them in the tolerance-weighted metric, so that carrier
+// number and drug mass hold to round-off whatever rtol.
+int proj_callback(sunrealtype, N_Vector ycur, N_Vector corr, sunrealtype, N_Vector err, void* user) {
+  auto* u = static_cast<UserData*>(user);
+  const double* y = N_VGetArrayPointer(ycur);
+  const std::size_t n = u->w.size();
+  for (std::size_t i = 0; i < n; ++i) u->w[i] = u->atol[i] + u->rtol * std::abs(y[i]);
+  u->model->project(N_VGetArrayPointer(ycur), N_VGetArrayPointer(corr), err ? N_VGetArrayPointer(err) : nullptr,
+                    u->w.data());
   return 0;
 }
 
 int jac_callback(sunrealtype, N_Vector y, N_Vector, SUNMatrix j, void* user, N_Vector, N_Vector, N_Vector) {
-  static_cast<const Model*>(user)->jacobian(N_VGetArrayPointer(y), SUNDenseMatrix_Data(j), SUNDenseMatrix_Rows(j));
+  static_cast<UserData*>(user)->model->jacobian(N_VGetArrayPointer(y), SUNDenseMatrix_Data(j), SUNDenseMatrix_Rows(j));
   return 0;
 }
 
@@ -100,7 +124,9 @@ MeanFieldResult solve_mean_field(const Problem& problem, const SolverOptions& op
   check(CVodeSVtolerances(mem.get(), options.rtol, abstol.get()), "CVodeSVtolerances");
   check(CVodeSetLinearSolver(mem.get(), ls.get(), a.get()), "CVodeSetLinearSolver");
   if (options.analytic_jacobian) check(CVodeSetJacFn(mem.get(), jac_callback), "CVodeSetJacFn");
-  check(CVodeSetUserData(mem.get(), const_cast<Model*>(&model)), "CVodeSetUserData");
+  UserData user{&model, options.rtol, ad, std::vector<double>(static_cast<std::size_t>(n))};
+  check(CVodeSetUserData(mem.get(), &user), "CVodeSetUserData");
+  if (options.project_invariants) check(CVodeSetProjFn(mem.get(), proj_callback), "CVodeSetProjFn");
   check(CVodeSetMaxNumSteps(mem.get(), options.max_steps), "CVodeSetMaxNumSteps");
   if (options.constraints) check(CVodeSetConstraints(mem.get(), constraints.get()), "CVodeSetConstraints");
 
@@ -121,10 +147,18 @@ MeanFieldResult solve_mean_field(const Problem& problem, const SolverOptions& op
   record(0.0);
   sunrealtype t = 0.0;
   for (double tout : problem.output_times) {
+    // Land on tout (no interpolation), so that the reported state is a projected step.
+    check(CVodeSetStopTime(mem.get(), tout), "CVodeSetStopTime");
     const int flag = CVode(mem.get(), tout, y.get(), &t, CV_NORMAL);
     if (flag < 0)
       throw std::runtime_error("CVODE failed at t = " + std::to_string(t) + " (flag " + std::to_string(flag) +
                                ", " + CVodeGetReturnFlagName(flag) + ")");
+    if (options.project_invariants) {
+      // CVODE's constraint check may trim a component after the step's projection; the next step
+      // projects again, and the reported copy gets the same projection now.
+      for (sunindextype i = 0; i < n; ++i) user.w[static_cast<std::size_t>(i)] = ad[i] + options.rtol * std::abs(yd[i]);
+      model.project(yd, nullptr, nullptr, user.w.data());
+    }
     record(tout);
   }
 
@@ -138,6 +172,7 @@ MeanFieldResult solve_mean_field(const Problem& problem, const SolverOptions& op
   CVodeGetNumNonlinSolvIters(mem.get(), &v), st.nonlinear_iterations = v;
   CVodeGetNumNonlinSolvConvFails(mem.get(), &v), st.nonlinear_failures = v;
   CVodeGetNumErrTestFails(mem.get(), &v), st.error_test_failures = v;
+  if (options.project_invariants) CVodeGetNumProjEvals(mem.get(), &v), st.projections = v;
   int order = 0;
   CVodeGetLastOrder(mem.get(), &order), st.last_order = order;
   sunrealtype h = 0.0;

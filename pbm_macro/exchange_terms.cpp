@@ -20,6 +20,8 @@
 namespace admix::pbm {
 namespace {
 
+// Binomial pmf by the ratio recurrence from the mode (no under- or overflow, relative errors of
+// a few ulp), normalised to one.
 std::vector<double> binomial_pmf(long n, double p) {
   std::vector<double> out(static_cast<std::size_t>(n) + 1, 0.0);
   if (p <= 0.0) {
@@ -30,10 +32,16 @@ std::vector<double> binomial_pmf(long n, double p) {
     out.back() = 1.0;
     return out;
   }
-  const double lp = std::log(p), lq = std::log1p(-p);
-  for (long k = 0; k <= n; ++k)
-    out[static_cast<std::size_t>(k)] =
-        std::exp(std::lgamma(n + 1.0) - std::lgamma(k + 1.0) - std::lgamma(n - k + 1.0) + k * lp + (n - k) * lq);
+  const long mode = std::min(n, static_cast<long>(std::floor((n + 1) * p)));
+  const double odds = p / (1.0 - p);
+  out[static_cast<std::size_t>(mode)] = 1.0;
+  for (long k = mode; k < n; ++k)
+    out[static_cast<std::size_t>(k) + 1] = out[static_cast<std::size_t>(k)] * odds * static_cast<double>(n - k) / (k + 1.0);
+  for (long k = mode; k > 0; --k)
+    out[static_cast<std::size_t>(k) - 1] = out[static_cast<std::size_t>(k)] / odds * static_cast<double>(k) / static_cast<double>(n - k + 1);
+  double sum = 0.0;
+  for (double v : out) sum += v;
+  for (double& v : out) v /= sum;
   return out;
 }
 
@@ -54,7 +62,7 @@ void exchange_outcome(long ka, long kb, double s, double q, std::vector<double>&
   // Gauss-Hermite nodes and weights for the standard normal (7 points, exact to degree 13).
   static constexpr double x[] = {0.0, 1.1544053947399682, 2.3667594107345415, 3.7504397177257425};
   static constexpr double w[] = {0.45714285714285713, 0.24012317860501281, 0.030757123967586497,
-                                 0.00054826285121905};
+                                 0.000548268855972217};
   const double mean = s * ka + q * kb;
   const double sd = std::sqrt(s * (1.0 - s) * ka + q * (1.0 - q) * kb);
   v.push_back(mean), p.push_back(w[0]);
@@ -83,13 +91,19 @@ void add_exchange_terms(const Problem& problem, ModelContext& ctx, TermList& out
     const double ka = ctx.loads[j];
     exchange_outcome(std::lround(ka), std::lround(kb), s, q, v, p);
     out.add(L.carrier(t, j), -w);
-    double eh = 0.0;
+    double eh = 0.0, psum = 0.0, mean = 0.0;
+    for (double pi : p) psum += pi;
+    sh.clear();
     for (std::size_t i = 0; i < v.size(); ++i) {
-      sh.clear();
+      p[i] /= psum;
+      mean += p[i] * v[i];
       ctx.loads.share(v[i], w * p[i], sh);
-      for (const auto& e : sh) out.add(L.carrier(t, e.index), e.weight);
       eh += p[i] * ctx.first_layer(t, v[i]);
     }
+    // What a gains from b must be what b loses to a: cancel the round-off of the computed mean.
+    const double target = s * ka + q * kb;
+    ctx.loads.share_slope(target, w * (target - mean), sh);
+    for (const auto& e : sh) out.add(L.carrier(t, e.index), e.weight);
     if (pd > 0.0) out.add(L.cluster(ctx.debris), w * pd * ka);
     out.add(L.h(t), w * (eh - ctx.first_layer(t, ka)));
   };

@@ -35,6 +35,15 @@ void Grid::share(double y, double weight, std::vector<Share>& out) const {
   out.push_back({i + 1, weight * w_hi});
 }
 
+void Grid::share_slope(double y, double weight, std::vector<Share>& out) const {
+  if (size() < 2) return;
+  auto it = std::upper_bound(x_.begin(), x_.end(), y);
+  const int i = std::clamp(static_cast<int>(it - x_.begin()) - 1, 0, size() - 2);
+  const double h = x_[static_cast<std::size_t>(i) + 1] - x_[static_cast<std::size_t>(i)];
+  out.push_back({i, -weight / h});
+  out.push_back({i + 1, weight / h});
+}
+
 int Grid::index_of(double y) const {
   auto it = std::lower_bound(x_.begin(), x_.end(), y);
   if (it != x_.end() && *it == y) return static_cast<int>(it - x_.begin());

@@ -31,6 +31,9 @@ class Grid {
 
   // Adds weight * share(y) into `out` (accumulating duplicates is left to the caller).
   void share(double y, double weight, std::vector<Share>& out) const;
+  // Adds weight * d share(y)/dy: moves `weight` of mass near y without changing the number
+  // (used to cancel the round-off of a computed outcome mean).
+  void share_slope(double y, double weight, std::vector<Share>& out) const;
   // Index of a pivot equal to y, or -1.
   int index_of(double y) const;
 

@@ -123,6 +123,7 @@ Model::Model(const Problem& problem) : problem_(problem) {
   }
   // Typical magnitudes for the absolute tolerances.
   const double nbar = drug_per_carrier(y0_.data());
+  invariant_drug_ = nbar;
   scale_.assign(y0_.size(), 1.0);
   for (int t = 0; t < n_types; ++t) {
     scale_[static_cast<std::size_t>(L.s2(t))] = std::max({1.0, y0_[static_cast<std::size_t>(L.s2(t))], nbar * nbar});
@@ -171,6 +172,63 @@ double Model::drug_per_carrier(const double* y) const {
   for (int t = 0; t < L.n_types; ++t)
     for (int j = 0; j < L.n_loads; ++j) m += ctx_.loads[j] * y[L.carrier(t, j)];
   return m;
+}
+
+void Model::project(double* y, double* corr, double* err, const double* w) const {
+  const Layout& L = ctx_.layout;
+  const int nr = L.n_types + 1;  // rows: carrier number of each type, then drug mass
+  // Row coefficients a_r(i): type rows have 1 on C_tj, the mass row x_l on A_l and k_j on C_tj.
+  const auto coef = [&](int r, int i) -> double {
+    if (i < L.n_clusters) return r == L.n_types ? ctx_.clusters[i] : 0.0;
+    const int c = i - L.n_clusters;
+    if (c >= L.n_types * L.n_loads) return 0.0;
+    const int t = c / L.n_loads, j = c % L.n_loads;
+    if (r == L.n_types) return ctx_.loads[j];
+    return r == t ? 1.0 : 0.0;
+  };
+  const int n = L.n_clusters + L.n_types * L.n_loads;  // S2 and H are not constrained
+  if (corr) std::fill(corr, corr + size(), 0.0);
+  std::vector<double> m(static_cast<std::size_t>(nr * nr), 0.0), res(static_cast<std::size_t>(nr), 0.0),
+      er(static_cast<std::size_t>(nr), 0.0);
+  for (int r = 0; r < nr; ++r) {
+    res[static_cast<std::size_t>(r)] = r == L.n_types ? invariant_drug_ : ctx_.type_fraction[static_cast<std::size_t>(r)];
+    for (int i = 0; i < n; ++i) {
+      const double a = coef(r, i);
+      if (a == 0.0) continue;
+      res[static_cast<std::size_t>(r)] -= a * y[i];
+      if (err) er[static_cast<std::size_t>(r)] -= a * err[i];
+      for (int q = 0; q < nr; ++q) m[static_cast<std::size_t>(r * nr + q)] += a * w[i] * w[i] * coef(q, i);
+    }
+  }
+  // Solve the small symmetric system twice (residual, error) by Gaussian elimination.
+  const auto solve = [&](std::vector<double> a, std::vector<double>& b) {
+    for (int k = 0; k < nr; ++k) {
+      const double piv = a[static_cast<std::size_t>(k * nr + k)];
+      for (int r = k + 1; r < nr; ++r) {
+        const double f = a[static_cast<std::size_t>(r * nr + k)] / piv;
+        for (int c = k; c < nr; ++c) a[static_cast<std::size_t>(r * nr + c)] -= f * a[static_cast<std::size_t>(k * nr + c)];
+        b[static_cast<std::size_t>(r)] -= f * b[static_cast<std::size_t>(k)];
+      }
+    }
+    for (int k = nr - 1; k >= 0; --k) {
+      for (int c = k + 1; c < nr; ++c) b[static_cast<std::size_t>(k)] -= a[static_cast<std::size_t>(k * nr + c)] * b[static_cast<std::size_t>(c)];
+      b[static_cast<std::size_t>(k)] /= a[static_cast<std::size_t>(k * nr + k)];
+    }
+  };
+  solve(m, res);
+  if (err) solve(m, er);
+  for (int i = 0; i < n; ++i) {
+    double d = 0.0, de = 0.0;
+    for (int r = 0; r < nr; ++r) {
+      const double a = coef(r, i);
+      d += a * res[static_cast<std::size_t>(r)];
+      de += a * er[static_cast<std::size_t>(r)];
+    }
+    const double w2 = w[i] * w[i];
+    y[i] += w2 * d;
+    if (corr) corr[i] += w2 * d;
+    if (err) err[i] += w2 * de;
+  }
 }
 
 double Model::carrier_number(const double* y) const {

@@ -83,6 +83,10 @@ class Model {
   void jacobian(const double* y, double* jac, long ld) const;
   Sample observe(double t, const double* y) const;
   double drug_per_carrier(const double* y) const;
+  // Orthogonal projection (in the metric diag(w_i^2)) onto the linear invariants: carriers of
+  // each type sum to phi_t, drug per carrier equals its initial value. The correction is
+  // written to `corr` (CVODE's projection interface); `err`, if given, is projected onto the tangent space.
+  void project(double* y, double* corr, double* err, const double* w) const;
   double carrier_number(const double* y) const;
 
  private:
@@ -90,6 +94,7 @@ class Model {
   ModelContext ctx_;
   TermList terms_;
   std::vector<double> y0_, scale_;
+  double invariant_drug_ = 0.0;
 };
 
 // First-layer capacity of carrier type t (0 in the input: random sequential adsorption limit

@@ -134,6 +134,7 @@ struct SolverOptions {
   long max_steps = 500000;
   bool analytic_jacobian = true;  // false: CVODE's difference-quotient Jacobian
   bool constraints = true;        // CVodeSetConstraints: all states >= 0
+  bool project_invariants = true; // CVodeSetProjFn: restore carrier number and drug mass
 };
 
 // Observables at one time (DESIGN.md §6, §8).
@@ -155,7 +156,7 @@ struct Sample {
 
 struct SolverStats {
   long steps = 0, rhs_evaluations = 0, jacobian_evaluations = 0, linear_setups = 0;
-  long nonlinear_iterations = 0, nonlinear_failures = 0, error_test_failures = 0;
+  long nonlinear_iterations = 0, nonlinear_failures = 0, error_test_failures = 0, projections = 0;
   int last_order = 0;
   double last_step = 0.0;
   long n_states = 0;

@@ -23,6 +23,13 @@ Problem full_capture(int n0, double a0, double rate, double t);
 // Beta-binomial capture of agglomerates of n0 (alpha, beta), each impacting once.
 Problem beta_binomial(int n0, double alpha, double beta, double a0, double t);
 
+// A blend with every event switched on: two carrier types, kernels at two impact speeds averaged
+// over a three-bin f(V), agglomerates of 100, deposition, detachment and exchange. `ratio` sets
+// both grids.
+Problem realistic(double ratio, double n_carriers = 1e9);
+// The same with rates from 1e-3 to 1e6 per reference time (stiff).
+Problem stiff(double ratio);
+
 double sum_moment(const MeanFieldResult& r, std::size_t sample, double power, double unit);
 
 inline double scission_m0(double n, double t) { return n - (n - 1.0) * std::exp(-t); }
