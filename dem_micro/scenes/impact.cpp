@@ -1,0 +1,230 @@
+// SPDX-License-Identifier: MIT
+// Impact scene (DESIGN.md §5, §6; Paper III of the thesis): agglomerate against a frozen sphere,
+// metrics per impact (damage ratio, capture ratio, largest fragment, fragment sizes, DBSCAN
+// clusters, collision number of Moreno-Atanasio and Ghadiri 2006, max overlap), and the seeded
+// parallel sweep over speeds x directions.
+#include "dem_micro/scenes/impact.hpp"
+
+#include "dem_micro/scenes/metrics.hpp"
+#include "dem_micro/scenes/seeded_random.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <sstream>
+#include <stdexcept>
+
+namespace admix::dem {
+
+namespace {
+
+using V3 = Eigen::Vector3d;
+
+void fail(const std::string& what) { throw std::invalid_argument("impact: " + what); }
+
+// Contact state used to decide that an impact is over.
+struct ContactState {
+  std::int64_t drug_contacts = 0;
+  int captured = 0;
+  int fragments = 0;
+  bool operator==(const ContactState&) const = default;
+};
+
+struct Measured {
+  ContactState state;
+  std::vector<IndexPair> drug_edges;
+  std::vector<char> attached;
+};
+
+Measured measure(const World& w, int n) {
+  Measured m;
+  m.attached.assign(static_cast<std::size_t>(n), 0);
+  for (const ContactInfo& c : w.contacts(true)) {
+    const bool i_drug = c.i < n;
+    const bool j_drug = c.j < n;
+    if (i_drug && j_drug) m.drug_edges.push_back({c.i, c.j});
+    else if (i_drug) m.attached[static_cast<std::size_t>(c.i)] = 1;
+    else if (j_drug) m.attached[static_cast<std::size_t>(c.j)] = 1;
+  }
+  m.state.drug_contacts = static_cast<std::int64_t>(m.drug_edges.size());
+  m.state.captured = count_captured(n, m.drug_edges, m.attached);
+  m.state.fragments = fragment_statistics(n, m.drug_edges).n_fragments;
+  return m;
+}
+
+ParticleSnapshot take_snapshot(const World& w) {
+  ParticleSnapshot s;
+  s.step = w.step_count();
+  s.time = w.time();
+  s.position.assign(w.positions().begin(), w.positions().end());
+  s.velocity.assign(w.velocities().begin(), w.velocities().end());
+  return s;
+}
+
+}  // namespace
+
+void validate_impact(const Agglomerate& agglomerate, const ImpactDef& def) {
+  if (def.n_directions < 1)
+    fail("the direction count must be at least 1 (got " + std::to_string(def.n_directions) + ")");
+  if (def.speeds.empty()) fail("at least one impact speed is needed");
+  for (double v : def.speeds)
+    if (!(v > 0.0) || !std::isfinite(v)) fail("impact speeds must be positive (got " + std::to_string(v) + " m/s)");
+  if (!(def.gap >= 0.0)) fail("the initial gap must be >= 0");
+  validate_species(def.target);
+  validate_species(agglomerate.primary);
+  if (def.gamma_carrier_drug && !(*def.gamma_carrier_drug >= 0.0)) fail("gamma_carrier_drug must be >= 0");
+  if (def.fixed_steps < 0 || def.max_steps < 1 || def.check_interval < 1 || def.stable_checks < 1)
+    fail("step controls must be positive (fixed_steps >= 0, max_steps, check_interval, stable_checks >= 1)");
+  if (def.snapshot_interval < 0 || def.snapshot_impacts < 0) fail("snapshot settings must be >= 0");
+  if (def.dbscan_min_points < 1) fail("dbscan_min_points must be >= 1");
+  validate_agglomerate(agglomerate, def.max_initial_overlap_fraction);
+}
+
+ImpactOutcome run_impact(const Agglomerate& agg, const ImpactDef& def, int speed_index, int direction_index) {
+  const auto t_wall = std::chrono::steady_clock::now();
+  const int n = static_cast<int>(agg.positions.size());
+  const double speed = def.speeds.at(static_cast<std::size_t>(speed_index));
+  const std::uint64_t seed = impact_seed(def.master_seed, static_cast<std::uint64_t>(direction_index));
+  const V3 dir = direction_from_seed(seed);  // the agglomerate's velocity direction
+
+  WorldDef wd;
+  wd.species = {agg.primary, def.target};
+  if (def.gamma_carrier_drug) wd.pairs.push_back(PairOverride{.species_a = 0, .species_b = 1, .work_of_adhesion = *def.gamma_carrier_drug});
+  wd.options.dt = def.dt;
+  wd.options.dt_fraction = def.dt_fraction;
+  wd.options.skin = def.skin;
+  wd.options.threads = 1;
+  World world(std::move(wd));
+
+  // Agglomerate centred at -(R_c + R_out + gap) dir: its nearest surface point is `gap` from
+  // the carrier's surface along the line of centres.
+  V3 c = V3::Zero();
+  for (const auto& x : agg.positions) c += x;
+  c /= n;
+  double r_out = 0.0;
+  for (std::size_t k = 0; k < agg.positions.size(); ++k)
+    r_out = std::max(r_out, (agg.positions[k] - c).norm() + agg.radii[k]);
+  const V3 shift = -(def.target.radius + r_out + def.gap) * dir - c;
+  for (const auto& x : agg.positions) world.add_sphere(SphereDef{.species = 0, .position = x + shift, .velocity = speed * dir});
+  world.add_sphere(SphereDef{.species = 1, .position = V3::Zero(), .frozen = true});
+
+  ImpactOutcome out;
+  out.speed_index = speed_index;
+  out.direction_index = direction_index;
+  out.initial_contacts = static_cast<std::int64_t>(contacts_from_positions(agg.positions, agg.radii, 0.0).size());
+  const bool snapshots = def.snapshot_interval > 0 && direction_index + speed_index * def.n_directions < def.snapshot_impacts;
+  if (snapshots) out.snapshots.push_back(take_snapshot(world));
+
+  // Advance to the next check or snapshot, whichever comes first.
+  auto advance_to = [&](std::int64_t target_step) {
+    while (world.step_count() < target_step) {
+      std::int64_t next = target_step;
+      if (snapshots) {
+        const std::int64_t ns = (world.step_count() / def.snapshot_interval + 1) * def.snapshot_interval;
+        next = std::min(next, ns);
+      }
+      world.run(next - world.step_count());
+      if (snapshots && world.step_count() % def.snapshot_interval == 0) out.snapshots.push_back(take_snapshot(world));
+    }
+  };
+
+  world.reset_max_overlap_peak();
+  if (def.fixed_steps > 0) {
+    advance_to(def.fixed_steps);
+  } else {
+    const double t_touch = def.gap / speed;  // the leading surface reaches the carrier
+    ContactState last{-1, -1, -1};
+    int unchanged = 0;
+    while (world.step_count() < def.max_steps) {
+      advance_to(std::min(def.max_steps, world.step_count() + def.check_interval));
+      const ContactState now = measure(world, n).state;
+      if (world.time() > t_touch && now == last) {
+        if (++unchanged >= def.stable_checks) break;
+      } else {
+        unchanged = 0;
+      }
+      last = now;
+    }
+  }
+
+  const Measured m = measure(world, n);
+  const FragmentStats frag = fragment_statistics(n, m.drug_edges);
+  std::vector<V3> final_positions(world.positions().begin(), world.positions().begin() + n);
+  const double diameter = 2.0 * agg.primary.radius;
+
+  records::ImpactRecord& r = out.record;
+  r.carrier_id = 0;
+  r.carrier_name = def.carrier_name;
+  r.speed_m_s = speed;
+  r.direction = {dir[0], dir[1], dir[2]};
+  r.seed = seed;
+  r.n_primaries = n;
+  r.primary_diameter_m = diameter;
+  const double gamma_ff = agg.primary.work_of_adhesion;
+  r.collision_number = gamma_ff > 0.0 ? collision_number(agg.primary.density, diameter, agg.primary.material.youngs_modulus,
+                                                         speed, gamma_ff)
+                                      : 0.0;
+  r.gamma_ratio = gamma_ff > 0.0 ? world.pair_material(0, n).gamma / gamma_ff : 0.0;
+  r.damage_ratio = out.initial_contacts > 0 ? damage_ratio(out.initial_contacts, m.state.drug_contacts) : 0.0;
+  r.n_captured = m.state.captured;
+  r.capture_ratio = static_cast<double>(m.state.captured) / n;
+  r.largest_fragment_fraction = frag.largest_fraction;
+  r.n_fragments = frag.n_fragments;
+  r.fragment_sizes = frag.sizes;
+  r.n_dbscan_clusters = dbscan(final_positions, diameter, def.dbscan_min_points).n_clusters;
+  r.normalised_peak_size = 1.0;  // a sphere by definition (DESIGN.md §4)
+  r.max_overlap_m = world.max_overlap_peak();
+  r.steps = world.step_count();
+  out.particle_steps = static_cast<double>(n) * static_cast<double>(world.step_count());
+  out.engine_seconds = world.stats().seconds;
+  if (snapshots && out.snapshots.back().step != world.step_count()) out.snapshots.push_back(take_snapshot(world));
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_wall).count();
+  return out;
+}
+
+ImpactSweep run_impact_sweep(const Agglomerate& agg, const ImpactDef& def, const ImpactProgress& progress) {
+  validate_impact(agg, def);
+  const int n_speeds = static_cast<int>(def.speeds.size());
+  const int total = n_speeds * def.n_directions;
+  ImpactSweep sweep;
+  sweep.impacts.resize(static_cast<std::size_t>(total));
+  std::exception_ptr error;
+  int done = 0;
+  const int threads = def.threads > 0 ? def.threads : omp_get_max_threads();
+  // Each impact is serial and seeded by its own indices; dynamic scheduling only changes which
+  // thread runs it, never its numbers.
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+  for (int k = 0; k < total; ++k) {
+    bool skip = false;
+#pragma omp critical(admix_impact_error)
+    skip = static_cast<bool>(error);
+    if (skip) continue;
+    const int s = k / def.n_directions;
+    const int d = k % def.n_directions;
+    try {
+      sweep.impacts[static_cast<std::size_t>(k)] = run_impact(agg, def, s, d);
+    } catch (const std::exception& e) {
+      std::ostringstream os;
+      os << "impact " << k << " (speed " << def.speeds[static_cast<std::size_t>(s)] << " m/s, direction " << d
+         << ") stopped: " << e.what();
+#pragma omp critical(admix_impact_error)
+      if (!error) error = std::make_exception_ptr(std::runtime_error(os.str()));
+    }
+#pragma omp critical(admix_impact_progress)
+    {
+      ++done;
+      if (progress) progress(done, total);
+    }
+  }
+  if (error) std::rethrow_exception(error);
+  for (const ImpactOutcome& o : sweep.impacts) {
+    sweep.particle_steps += o.particle_steps;
+    sweep.compute_seconds += o.engine_seconds;
+  }
+  return sweep;
+}
+
+}  // namespace admix::dem
