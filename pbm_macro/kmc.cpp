@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <string>
 
 #include "pbm_macro/kernel_tables.hpp"
@@ -314,18 +315,18 @@ KmcResult run_kmc(const Problem& problem, const KmcOptions& options) {
     }
   std::vector<std::vector<Observed>> all(static_cast<std::size_t>(options.replicates));
   std::vector<long> events(all.size(), 0);
-  std::vector<std::string> errors(all.size());
+  std::vector<std::exception_ptr> errors(all.size());
 #pragma omp parallel for schedule(dynamic)
   for (int r = 0; r < options.replicates; ++r) {
     try {
       Replicate rep(problem, bank, n, options.seed, r);
       events[static_cast<std::size_t>(r)] = rep.run(problem.output_times, all[static_cast<std::size_t>(r)], options.max_events);
-    } catch (const std::exception& e) {
-      errors[static_cast<std::size_t>(r)] = e.what();
+    } catch (...) {
+      errors[static_cast<std::size_t>(r)] = std::current_exception();  // rethrown outside the team
     }
   }
   for (const auto& e : errors)
-    if (!e.empty()) throw std::runtime_error(e);
+    if (e) std::rethrow_exception(e);
   KmcResult res;
   res.times.push_back(0.0);
   res.times.insert(res.times.end(), problem.output_times.begin(), problem.output_times.end());
