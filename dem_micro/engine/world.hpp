@@ -155,6 +155,12 @@ class World {
   [[nodiscard]] double skin() const { return skin_; }
   void step();
   void run(std::int64_t n_steps);
+  // Forces, torques and contact observables at the current state, without a step (for the
+  // initial state or a quasi-static driver). It is one evaluation of the law: the tangential
+  // springs advance by v_t dt as in a step.
+  void evaluate_forces();
+  // Rebuild the neighbour list at the next detect stage (history is carried; results do not change).
+  void request_rebuild() { list_dirty_ = true; }
 
   // ---- observables ----
   [[nodiscard]] double kinetic_energy_translational() const;
@@ -223,6 +229,7 @@ class World {
   NeighborList list_;
   // Per pair: results of the last evaluation (tensile/overlap for observables; per-pair wrenches
   // for the deterministic parallel reduction).
+  std::vector<int> pair_model_;
   std::vector<Vec3> pair_f_, pair_ti_, pair_tj_;
   std::vector<double> pair_delta_, pair_a_;
   // Per wall and particle (dense: walls are few).

@@ -83,6 +83,12 @@ void World::rebuild(StepContext& ctx) {
   if (ctx.parallel) list_.build_incidence(x_.size());
   x_build_ = x_;
   const std::size_t np = list_.size();
+  // The contact model of a pair is fixed between rebuilds (species and frozen flags change only
+  // through calls that force a rebuild).
+  pair_model_.resize(np);
+  for (std::size_t k = 0; k < np; ++k) {
+    pair_model_[k] = static_cast<int>(model_index(u(list_.owner[k]), u(list_.partner[k])));
+  }
   pair_f_.assign(np, Vec3::Zero());
   pair_delta_.assign(np, 0.0);
   pair_a_.assign(np, 0.0);
@@ -158,25 +164,39 @@ void World::stage_contact_forces(StepContext& ctx) {
       t_[p].setZero();
     }
     double max_delta = 0.0;
-    for (std::size_t k = 0; k < np; ++k) {
-      const std::size_t i = u(list_.owner[k]);
-      const std::size_t j = u(list_.partner[k]);
-      const PairModel& mod = models_[model_index(i, j)];
-      PairWrench pw;
-      if (!pair_wrench(x_[i], x_[j], v_[i], v_[j], w_[i], w_[j], r_[i], r_[j], mod.pm, mod.cs, dt, list_.history[k],
-                       pw)) {
-        pair_f_[k].setZero();
-        continue;
+    // Owner by owner, its state in registers; the sum order per particle is still ascending k.
+    const std::size_t n = x_.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      const int kb = list_.offsets[i];
+      const int ke = list_.offsets[i + 1];
+      if (kb == ke) continue;
+      const Vec3 xi = x_[i];
+      const Vec3 vi = v_[i];
+      const Vec3 wi = w_[i];
+      const double ri = r_[i];
+      Vec3 fi = f_[i];
+      Vec3 ti = t_[i];
+      for (int kk = kb; kk < ke; ++kk) {
+        const auto k = static_cast<std::size_t>(kk);
+        const std::size_t j = u(list_.partner[k]);
+        const PairModel& mod = models_[u(pair_model_[k])];
+        PairWrench pw;
+        if (!pair_wrench(xi, x_[j], vi, v_[j], wi, w_[j], ri, r_[j], mod.pm, mod.cs, dt, list_.history[k], pw)) {
+          pair_f_[k].setZero();
+          continue;
+        }
+        pair_delta_[k] = pw.delta;
+        pair_f_[k] = pw.f;
+        pair_a_[k] = pw.a;
+        if (!(pw.delta <= frac * mod.cs.R_star) || !wrench_finite(pw)) throw_pair_error(k, ctx);
+        if (pw.delta > max_delta) max_delta = pw.delta;
+        fi += pw.f;
+        ti += pw.ti;
+        f_[j] -= pw.f;
+        t_[j] += pw.tj;
       }
-      pair_delta_[k] = pw.delta;
-      pair_f_[k] = pw.f;
-      pair_a_[k] = pw.a;
-      if (!(pw.delta <= frac * mod.cs.R_star) || !wrench_finite(pw)) throw_pair_error(k, ctx);
-      if (pw.delta > max_delta) max_delta = pw.delta;
-      f_[i] += pw.f;
-      t_[i] += pw.ti;
-      f_[j] -= pw.f;
-      t_[j] += pw.tj;
+      f_[i] = fi;
+      t_[i] = ti;
     }
     ctx.max_overlap = max_delta;
     return;
@@ -187,7 +207,7 @@ void World::stage_contact_forces(StepContext& ctx) {
   for (std::size_t k = 0; k < np; ++k) {
     const std::size_t i = u(list_.owner[k]);
     const std::size_t j = u(list_.partner[k]);
-    const PairModel& mod = models_[model_index(i, j)];
+    const PairModel& mod = models_[u(pair_model_[k])];
     PairWrench pw;
     if (!pair_wrench(x_[i], x_[j], v_[i], v_[j], w_[i], w_[j], r_[i], r_[j], mod.pm, mod.cs, dt, list_.history[k], pw)) {
       pair_f_[k].setZero();
@@ -318,19 +338,40 @@ void World::stage_integrate_first(const StepContext& ctx) {
 void World::stage_integrate_second(const StepContext& ctx) {
   const double h = 0.5 * ctx.dt;
   const std::size_t n = x_.size();
+  // A running sum of the new velocities is non-finite exactly when one of them is: one add per
+  // component instead of a test per particle; the offender is searched for only then.
+  double sum = 0.0;
   auto body = [&](std::size_t p) {
     v_[p] += (h * inv_m_[p]) * f_[p];
     w_[p] += (h * inv_i_[p]) * t_[p];
+    return v_[p].sum() + w_[p].sum();
   };
   if (ctx.parallel) {
-#pragma omp parallel for schedule(static) num_threads(ctx.threads)
-    for (std::size_t p = 0; p < n; ++p) body(p);
+#pragma omp parallel for schedule(static) num_threads(ctx.threads) reduction(+ : sum)
+    for (std::size_t p = 0; p < n; ++p) sum += body(p);
   } else {
-    for (std::size_t p = 0; p < n; ++p) body(p);
+    for (std::size_t p = 0; p < n; ++p) sum += body(p);
+  }
+  if (!std::isfinite(sum)) {
+    for (std::size_t p = 0; p < n; ++p) {
+      if (v_[p].allFinite() && w_[p].allFinite()) continue;
+      std::ostringstream os;
+      os << "step " << ctx.step << ": particle " << p << " has a non-finite velocity or spin";
+      throw SimulationError(SimulationError::Kind::NonFinite, ctx.step, static_cast<int>(p), -1, -1, os.str());
+    }
   }
 }
 
 void World::step() { run(1); }
+
+void World::evaluate_forces() {
+  StepContext ctx = make_context();
+  stage_detect(ctx);
+  stage_contact_forces(ctx);
+  stage_reduce(ctx);
+  max_overlap_step_ = ctx.max_overlap;
+  forces_valid_ = true;
+}
 
 void World::run(std::int64_t n_steps) {
   const auto t0 = std::chrono::steady_clock::now();
