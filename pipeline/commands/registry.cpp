@@ -20,6 +20,7 @@ namespace admix::pipeline {
 
 std::vector<Command> all_commands() {
   return {
+      make_carriers_command(),
       make_config_command(),
   };
 }

@@ -10,6 +10,7 @@
 namespace admix::pipeline {
 
 // One declaration per subcommand (keep alphabetical).
+Command make_carriers_command();
 Command make_config_command();
 
 // Every subcommand, in the order `admix --help` shows them.
