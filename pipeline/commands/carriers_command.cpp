@@ -314,9 +314,10 @@ int run_carriers(const config::Config& cfg, const CommonOptions& opts) {
     } catch (const shapes::ShapeError& e) {
       failures[i] = e.what();
     }
-#pragma omp atomic
-    ++done;
-    progress.update(done);
+    std::int64_t finished = 0;
+#pragma omp atomic capture
+    finished = ++done;
+    progress.update(finished);
   }
   progress.finish();
   for (int i = 0; i < n; ++i) {

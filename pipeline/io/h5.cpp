@@ -147,6 +147,8 @@ void H5Writer::group(const std::string& path) {
   }
 }
 
+bool H5Writer::exists(const std::string& path) const { return link_exists(file_, path); }
+
 void H5Writer::ensure_parent(const std::string& path) {
   const auto slash = path.rfind('/');
   if (slash != std::string::npos && slash > 0) group(path.substr(0, slash));

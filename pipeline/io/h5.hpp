@@ -21,6 +21,7 @@ class H5Writer {
   H5Writer& operator=(const H5Writer&) = delete;
 
   void group(const std::string& path);
+  bool exists(const std::string& path) const;
   // Datasets. `dims` empty: one-dimensional of data.size(). Row-major (C) order.
   void write(const std::string& path, const std::vector<double>& data, std::vector<std::size_t> dims = {});
   void write(const std::string& path, const std::vector<std::int64_t>& data, std::vector<std::size_t> dims = {});

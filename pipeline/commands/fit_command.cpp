@@ -1,0 +1,271 @@
+// SPDX-License-Identifier: MIT
+// `admix fit IMPACTS.h5... [CONFIG]` and `admix fit --add NEW.h5 KERNELS.h5 [CONFIG]` (issue 5):
+// per-impact tables in, kernel sets out (/kernels/<name>, pipeline/io/kernel_io.hpp), through
+// admix::fit (kernels_fit/fit.hpp). The config (job = "fit") is optional; its keys are listed by
+// fit_schema below. --add fits only the new table's groups and recomputes the regressions; the
+// other groups and any other kernel sets in the file are kept as they are.
+// JSON: n_groups, family, capture_mean, capture_ci_low, capture_ci_high (arrays, one entry per
+// group in the stored order), gof_p_min (smallest GoF p-value of the chosen fits), output.
+#include "pipeline/commands/registry.hpp"
+
+#include "kernels_fit/fit.hpp"
+#include "pipeline/io/h5.hpp"
+#include "pipeline/io/impact_table.hpp"
+#include "pipeline/io/kernel_io.hpp"
+#include "pipeline/io/provenance.hpp"
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <memory>
+#include <tuple>
+
+namespace admix::pipeline {
+namespace {
+
+using config::Key;
+using config::Schema;
+using config::Type;
+
+Schema fit_schema() {
+  Schema s("fit");
+  s.add(Key{.path = "name", .type = Type::String, .default_value = std::string("kernels"),
+            .doc = "kernel set name: stored as /kernels/<name>"});
+  s.add(Key{.path = "seed", .type = Type::Integer, .default_value = std::int64_t{1}, .min = 0.0,
+            .doc = "master seed of the bootstrap and GoF replicates"});
+  s.add(Key{.path = "confidence", .type = Type::Real, .default_value = 0.95, .min = 0.0, .max = 1.0,
+            .min_exclusive = true, .max_exclusive = true, .doc = "level of the BCa and prediction intervals"});
+  s.add(Key{.path = "bootstrap.replicates", .type = Type::Integer, .default_value = std::int64_t{999}, .min = 1.0,
+            .doc = "BCa bootstrap replicates per group and quantity"});
+  s.add(Key{.path = "bootstrap.jackknife_max_blocks", .type = Type::Integer, .default_value = std::int64_t{200},
+            .min = 2.0, .doc = "grouped jackknife (BCa acceleration) above this many impacts"});
+  s.add(Key{.path = "gof.replicates", .type = Type::Integer, .default_value = std::int64_t{199}, .min = 0.0,
+            .doc = "parametric-bootstrap goodness-of-fit replicates per family (0: no p-value)"});
+  s.add(Key{.path = "families", .type = Type::StringList,
+            .default_value = std::vector<std::string>{"beta", "beta_binomial", "zero_one_inflated_beta"},
+            .choices = {"beta", "beta_binomial", "zero_one_inflated_beta"},
+            .doc = "candidate families, compared by AIC"});
+  s.add(Key{.path = "min_impacts", .type = Type::Integer, .default_value = std::int64_t{5}, .min = 2.0,
+            .doc = "fewest impacts a carrier-speed group may have"});
+  s.add(Key{.path = "speed_variable", .type = Type::String, .default_value = std::string("auto"),
+            .choices = {"auto", "collision_number", "speed"},
+            .doc = "regress on log Delta, log V, or log Delta where every group has Delta > 0 (auto)"});
+  s.add(Key{.path = "fragments.exact_bins", .type = Type::Integer, .default_value = std::int64_t{8}, .min = 0.0,
+            .doc = "fragment-size bins of one primary count each, then geometric"});
+  s.add(Key{.path = "fragments.bin_ratio", .type = Type::Real, .default_value = 1.5, .min = 1.0, .min_exclusive = true,
+            .doc = "ratio of the geometric fragment-size bins"});
+  s.add(Key{.path = "inputs", .type = Type::StringList, .optional = true,
+            .doc = "impact tables (HDF5), in addition to those on the command line"});
+  s.add(Key{.path = "output.file", .type = Type::String, .default_value = std::string("kernels.h5"),
+            .doc = "result file (HDF5); with --add the default is the kernel file itself"});
+  return s;
+}
+
+struct FitArgs {
+  std::vector<std::string> files;
+  std::string add;
+};
+
+std::string file_hash(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::invalid_argument(fmt::format("cannot read {}", path));
+  std::uint64_t h = 0xCBF29CE484222325ull;
+  char buf[1 << 16];
+  while (in) {
+    in.read(buf, sizeof buf);
+    for (std::streamsize i = 0; i < in.gcount(); ++i) {
+      h ^= static_cast<unsigned char>(buf[i]);
+      h *= 0x100000001B3ull;
+    }
+  }
+  return fmt::format("fnv1a64:{:016x}", h);
+}
+
+fit::ImpactTable read_table(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw std::invalid_argument(fmt::format("{}: no such impact table", path));
+  fit::ImpactTable t;
+  t.source = path;
+  t.hash = file_hash(path);
+  const io::H5Reader r(path);
+  t.version = io::impact_table_version(r);
+  if (t.version == 0) throw std::invalid_argument(fmt::format("{}: no impact table (group {} with a version)", path, io::kImpactTableGroup));
+  // Another version is reported by the fit itself, naming the file.
+  if (t.version == records::kImpactTableVersion) t.impacts = io::read_impact_table(r);
+  return t;
+}
+
+fit::FitOptions read_options(const config::Config& cfg, const CommonOptions& opts) {
+  fit::FitOptions o;
+  o.name = cfg.string("name");
+  o.seed = static_cast<std::uint64_t>(cfg.integer("seed"));
+  o.confidence = cfg.real("confidence");
+  o.bootstrap_replicates = static_cast<int>(cfg.integer("bootstrap.replicates"));
+  o.jackknife_max_blocks = static_cast<int>(cfg.integer("bootstrap.jackknife_max_blocks"));
+  o.gof_replicates = static_cast<int>(cfg.integer("gof.replicates"));
+  o.min_impacts = static_cast<int>(cfg.integer("min_impacts"));
+  o.families.clear();
+  for (const auto& f : cfg.strings("families")) o.families.push_back(io::family_from_key(f, "families"));
+  if (o.families.empty()) throw config::InputError(cfg.error("families", "at least one candidate family is needed"));
+  const std::string& sv = cfg.string("speed_variable");
+  o.speed_variable = sv == "speed" ? fit::SpeedVariable::Speed
+                     : sv == "collision_number" ? fit::SpeedVariable::CollisionNumber
+                                                : fit::SpeedVariable::Auto;
+  o.fragment_exact_bins = static_cast<int>(cfg.integer("fragments.exact_bins"));
+  o.fragment_bin_ratio = cfg.real("fragments.bin_ratio");
+  o.threads = opts.threads;
+  return o;
+}
+
+using GroupId = std::tuple<int, std::string, double>;
+
+// The samples of each group, for the kernel file's data/ (plots).
+std::vector<io::GroupSamples> samples_of(const records::KernelSet& set, const std::vector<fit::ImpactTable>& tables) {
+  std::vector<io::GroupSamples> out(set.groups.size());
+  for (std::size_t i = 0; i < set.groups.size(); ++i) {
+    const auto& g = set.groups[i];
+    for (const auto& t : tables) {
+      for (const auto& r : t.impacts) {
+        if (r.carrier_id == g.carrier_id && r.carrier_name == g.carrier_name && r.speed_m_s == g.speed_m_s) {
+          out[i].capture_ratio.push_back(r.capture_ratio);
+          out[i].largest_fragment_fraction.push_back(r.largest_fragment_fraction);
+        }
+      }
+    }
+  }
+  return out;
+}
+
+int run_fit(const FitArgs& args, const CommonOptions& opts) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::string> h5;
+  std::string toml;
+  for (const auto& f : args.files) {
+    if (f.size() > 5 && f.substr(f.size() - 5) == ".toml") {
+      if (!toml.empty()) throw std::invalid_argument(fmt::format("two configs given ({} and {}); fit takes one", toml, f));
+      toml = f;
+    } else {
+      h5.push_back(f);
+    }
+  }
+  const config::Schema schema = fit_schema();
+  const config::Config cfg = toml.empty() ? config::parse_config(schema, "", "(defaults)", opts.overrides)
+                                          : config::load_config(schema, toml, opts.overrides);
+  if (cfg.has("inputs")) {
+    for (const auto& f : cfg.strings("inputs")) h5.push_back(f);
+  }
+  const fit::FitOptions options = read_options(cfg, opts);
+
+  records::KernelSet set;
+  std::vector<io::GroupSamples> samples;
+  std::vector<std::pair<records::KernelSet, std::vector<io::GroupSamples>>> others;
+  std::filesystem::path out;
+  try {
+    if (args.add.empty()) {
+      if (h5.empty()) throw std::invalid_argument("no impact tables given: admix fit IMPACTS.h5... [CONFIG]");
+      std::vector<fit::ImpactTable> tables;
+      for (const auto& f : h5) tables.push_back(read_table(f));
+      set = fit::fit_kernels(tables, options);
+      samples = samples_of(set, tables);
+      out = output_path(opts, cfg.string("output.file"));
+    } else {
+      if (h5.size() != 1) throw std::invalid_argument("--add NEW.h5 takes exactly one kernel file: admix fit --add NEW.h5 KERNELS.h5");
+      const std::string kernels = h5.front();
+      if (!std::filesystem::exists(kernels)) throw std::invalid_argument(fmt::format("{}: no such kernel file", kernels));
+      {
+        const io::H5Reader r(kernels);
+        const auto names = io::kernel_set_names(r);
+        // A file with one set needs no name; otherwise the config's name picks the set.
+        const std::string name = names.size() == 1 ? names.front() : options.name;
+        std::vector<io::GroupSamples> old_samples;
+        const records::KernelSet existing = io::read_kernel_set(r, name, &old_samples);
+        for (const auto& n : names) {
+          if (n == name) continue;
+          std::vector<io::GroupSamples> s;
+          records::KernelSet k = io::read_kernel_set(r, n, &s);
+          others.emplace_back(std::move(k), std::move(s));
+        }
+        const fit::ImpactTable added = read_table(args.add);
+        set = fit::add_carrier(existing, {added}, options);
+        const std::vector<io::GroupSamples> new_samples = samples_of(set, {added});
+        // Old groups keep their stored data, new ones get theirs.
+        samples.resize(set.groups.size());
+        for (std::size_t i = 0; i < set.groups.size(); ++i) {
+          const auto& g = set.groups[i];
+          bool found = false;
+          for (std::size_t j = 0; j < existing.groups.size() && !found; ++j) {
+            const auto& e = existing.groups[j];
+            if (e.carrier_id == g.carrier_id && e.carrier_name == g.carrier_name && e.speed_m_s == g.speed_m_s) {
+              samples[i] = j < old_samples.size() ? old_samples[j] : io::GroupSamples{};
+              found = true;
+            }
+          }
+          if (!found) samples[i] = new_samples[i];
+        }
+      }
+      out = opts.output.empty() ? std::filesystem::path(kernels) : opts.output;
+    }
+  } catch (const fit::FitError& e) {
+    throw std::invalid_argument(e.what());
+  }
+
+  io::H5Writer w(out);
+  for (const auto& [k, s] : others) io::write_kernel_set(w, k, &s);
+  io::write_kernel_set(w, set, &samples);
+  io::RunInfo info;
+  info.seeds = {set.seed};
+  info.threads = opts.threads > 0 ? opts.threads : omp_get_max_threads();
+  info.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  io::write_provenance(w, toml.empty() ? nullptr : &cfg, opts, info);
+  w.commit();
+
+  std::vector<double> mean, lo, hi;
+  double gof_min = std::numeric_limits<double>::infinity();
+  std::string summary = fmt::format("kernel set '{}': {} groups, capture family {}, largest-fragment family {}\n",
+                                    set.name, set.groups.size(), io::family_key(set.family),
+                                    io::family_key(set.largest_fragment_family));
+  for (const auto& g : set.groups) {
+    mean.push_back(g.capture.mean);
+    lo.push_back(g.capture.mean_ci.low);
+    hi.push_back(g.capture.mean_ci.high);
+    for (double p : {g.capture.gof_p, g.largest_fragment.gof_p})
+      if (std::isfinite(p)) gof_min = std::min(gof_min, p);
+    summary += fmt::format("  {} V = {:.4g} m/s: {} impacts, capture mean {:.4f} [{:.4f}, {:.4f}], GoF p {:.3g}\n",
+                           g.carrier_name, g.speed_m_s, g.n_impacts, g.capture.mean, g.capture.mean_ci.low,
+                           g.capture.mean_ci.high, g.capture.gof_p);
+  }
+  JsonLine json;
+  json.add("n_groups", static_cast<std::int64_t>(set.groups.size()))
+      .add("family", io::family_key(set.family))
+      .add("capture_mean", mean)
+      .add("capture_ci_low", lo)
+      .add("capture_ci_high", hi)
+      .add("gof_p_min", std::isfinite(gof_min) ? gof_min : std::numeric_limits<double>::quiet_NaN())
+      .add("output", out.string());
+  emit(opts, json, summary + "wrote " + out.string());
+  return 0;
+}
+
+}  // namespace
+
+Command make_fit_command() {
+  auto args = std::make_shared<FitArgs>();
+  Command c;
+  c.name = "fit";
+  c.help = "fit capture and fragment kernels with bootstrap intervals to impact tables: fit IMPACTS.h5... [CONFIG]";
+  c.extra_options = [args](CLI::App& app) {
+    app.add_option("FILES", args->files, "impact tables (HDF5) and optionally one config (.toml); with --add: the kernel file")
+        ->required();
+    app.add_option("--add", args->add, "add the groups of this impact table (a new carrier) to the kernel file")
+        ->check(CLI::ExistingFile);
+  };
+  c.run_without_config = [args](const CommonOptions& opts) { return run_fit(*args, opts); };
+  return c;
+}
+
+}  // namespace admix::pipeline

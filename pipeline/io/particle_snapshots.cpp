@@ -1,0 +1,186 @@
+// SPDX-License-Identifier: MIT
+// H5MD particle snapshots and the ParaView export (VTK XML PolyData 0.1, ASCII; .pvd collection).
+#include "pipeline/io/particle_snapshots.hpp"
+
+#include <fmt/format.h>
+#include <fmt/os.h>
+
+#include <functional>
+#include <stdexcept>
+
+namespace admix::pipeline::io {
+
+void append_particle_frame(H5Writer& w, const std::string& group, const ParticleFrame& f) {
+  const std::size_t n = f.position.size() / 3;
+  if (f.position.size() != 3 * n || (!f.velocity.empty() && f.velocity.size() != 3 * n))
+    throw std::invalid_argument("particle frame: position/velocity sizes are not 3N");
+  const std::string base = "/particles/" + group;
+  const bool first = !w.exists(base + "/position/value");
+  w.append(base + "/position/value", f.position, {n, 3});
+  w.append(base + "/position/step", f.step);
+  w.append(base + "/position/time", std::vector<double>{f.time}, {});
+  if (!f.velocity.empty()) {
+    w.append(base + "/velocity/value", f.velocity, {n, 3});
+    w.append(base + "/velocity/step", f.step);
+    w.append(base + "/velocity/time", std::vector<double>{f.time}, {});
+  }
+  if (first) {
+    if (!f.radius.empty()) w.write(base + "/radius", f.radius);
+    if (!f.species.empty()) w.write(base + "/species", f.species);
+    if (!f.id.empty()) w.write(base + "/id", f.id);
+    w.attribute(base + "/position", "unit", std::string("m"));
+  }
+}
+
+
+std::vector<ParticleFrame> read_particle_frames(const H5Reader& r, const std::string& group) {
+  const std::string base = "/particles/" + group;
+  const auto dims = r.dims(base + "/position/value");
+  if (dims.size() != 3 || dims[2] != 3) throw std::runtime_error(fmt::format("{}: {}/position/value is not [frames, N, 3]", r.path().string(), base));
+  const std::size_t frames = dims[0], n = dims[1];
+  const auto pos = r.read_doubles(base + "/position/value");
+  const auto steps = r.read_ints(base + "/position/step");
+  const auto times = r.read_doubles(base + "/position/time");
+  const bool has_v = r.exists(base + "/velocity/value");
+  const auto vel = has_v ? r.read_doubles(base + "/velocity/value") : std::vector<double>{};
+  const auto radius = r.exists(base + "/radius") ? r.read_doubles(base + "/radius") : std::vector<double>{};
+  const auto species = r.exists(base + "/species") ? r.read_ints(base + "/species") : std::vector<std::int64_t>{};
+  const auto id = r.exists(base + "/id") ? r.read_ints(base + "/id") : std::vector<std::int64_t>{};
+  std::vector<ParticleFrame> out(frames);
+  for (std::size_t k = 0; k < frames; ++k) {
+    auto& f = out[k];
+    f.step = k < steps.size() ? steps[k] : 0;
+    f.time = k < times.size() ? times[k] : 0.0;
+    f.position.assign(pos.begin() + static_cast<std::ptrdiff_t>(k * n * 3), pos.begin() + static_cast<std::ptrdiff_t>((k + 1) * n * 3));
+    if (has_v && vel.size() == pos.size())
+      f.velocity.assign(vel.begin() + static_cast<std::ptrdiff_t>(k * n * 3), vel.begin() + static_cast<std::ptrdiff_t>((k + 1) * n * 3));
+    f.radius = radius;
+    f.species = species;
+    f.id = id;
+  }
+  return out;
+}
+
+namespace {
+
+void write_points_vtp(const std::filesystem::path& file, const ParticleFrame& f) {
+  const std::size_t n = f.position.size() / 3;
+  auto out = fmt::output_file(file.string());
+  out.print("<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+            "<PolyData>\n<Piece NumberOfPoints=\"{}\" NumberOfVerts=\"{}\">\n", n, n);
+  out.print("<PointData Scalars=\"radius\">\n");
+  if (f.radius.size() == n) {
+    out.print("<DataArray type=\"Float64\" Name=\"radius\" format=\"ascii\">\n");
+    for (double x : f.radius) out.print("{:.9g} ", x);
+    out.print("\n</DataArray>\n");
+  }
+  if (f.species.size() == n) {
+    out.print("<DataArray type=\"Int64\" Name=\"species\" format=\"ascii\">\n");
+    for (auto x : f.species) out.print("{} ", x);
+    out.print("\n</DataArray>\n");
+  }
+  if (f.id.size() == n) {
+    out.print("<DataArray type=\"Int64\" Name=\"id\" format=\"ascii\">\n");
+    for (auto x : f.id) out.print("{} ", x);
+    out.print("\n</DataArray>\n");
+  }
+  if (f.velocity.size() == 3 * n) {
+    out.print("<DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"ascii\">\n");
+    for (double x : f.velocity) out.print("{:.9g} ", x);
+    out.print("\n</DataArray>\n");
+  }
+  out.print("</PointData>\n<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n");
+  for (double x : f.position) out.print("{:.12g} ", x);
+  out.print("\n</DataArray>\n</Points>\n<Verts>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
+  for (std::size_t i = 0; i < n; ++i) out.print("{} ", i);
+  out.print("\n</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n");
+  for (std::size_t i = 0; i < n; ++i) out.print("{} ", i + 1);
+  out.print("\n</DataArray>\n</Verts>\n</Piece>\n</PolyData>\n</VTKFile>\n");
+}
+
+void write_mesh_vtp(const std::filesystem::path& file, const MeshData& m) {
+  const std::size_t nv = m.vertices.size() / 3, nf = m.triangles.size() / 3;
+  auto out = fmt::output_file(file.string());
+  out.print("<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+            "<PolyData>\n<Piece NumberOfPoints=\"{}\" NumberOfPolys=\"{}\">\n", nv, nf);
+  out.print("<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n");
+  for (double x : m.vertices) out.print("{:.12g} ", x);
+  out.print("\n</DataArray>\n</Points>\n<Polys>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
+  for (auto t : m.triangles) out.print("{} ", t);
+  out.print("\n</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n");
+  for (std::size_t i = 0; i < nf; ++i) out.print("{} ", 3 * (i + 1));
+  out.print("\n</DataArray>\n</Polys>\n</Piece>\n</PolyData>\n</VTKFile>\n");
+}
+
+void find_meshes(const H5Reader& r, const std::string& path, std::vector<MeshData>& out) {
+  if (r.exists(path + "/vertices") && r.exists(path + "/triangles")) {
+    MeshData m;
+    m.name = path.substr(1);
+    for (auto& c : m.name)
+      if (c == '/') c = '_';
+    m.vertices = r.read_doubles(path + "/vertices");
+    m.triangles = r.read_ints(path + "/triangles");
+    out.push_back(std::move(m));
+    return;
+  }
+  for (const auto& child : r.children(path)) {
+    const std::string p = path + "/" + child;
+    try {
+      (void)r.children(p);  // only groups can hold meshes
+    } catch (const std::runtime_error&) {
+      continue;
+    }
+    find_meshes(r, p, out);
+  }
+}
+
+}  // namespace
+
+VtkExport export_vtk(const std::filesystem::path& h5_file, const std::filesystem::path& out_dir) {
+  const H5Reader r(h5_file);
+  std::filesystem::create_directories(out_dir);
+  const std::string stem = h5_file.stem().string();
+  VtkExport result;
+  struct Entry {
+    double time;
+    int part;  // particle groups are parts 0..G-1, static meshes follow
+    std::string file;  // relative to the pvd
+  };
+  std::vector<Entry> entries;
+  int part = 0;
+  if (r.exists("/particles")) {
+    for (const auto& group : r.children("/particles")) {
+      const auto frames = read_particle_frames(r, group);
+      for (std::size_t k = 0; k < frames.size(); ++k) {
+        const std::string name = fmt::format("{}_{}_{:05}.vtp", stem, group, k);
+        write_points_vtp(out_dir / name, frames[k]);
+        entries.push_back({frames[k].time, part, name});
+        result.files.push_back(out_dir / name);
+        ++result.frames;
+      }
+      ++part;
+    }
+  }
+  std::vector<MeshData> meshes;
+  if (r.exists("/carriers")) find_meshes(r, "/carriers", meshes);
+  for (const auto& m : meshes) {
+    const std::string name = fmt::format("{}_{}.vtp", stem, m.name);
+    write_mesh_vtp(out_dir / name, m);
+    entries.push_back({0.0, part++, name});
+    result.files.push_back(out_dir / name);
+    ++result.meshes;
+  }
+  if (entries.empty()) throw std::invalid_argument(fmt::format("{}: no /particles or /carriers meshes to export", h5_file.string()));
+  const auto pvd = out_dir / (stem + ".pvd");
+  {
+    auto out = fmt::output_file(pvd.string());
+    out.print("<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n");
+    for (std::size_t i = 0; i < entries.size(); ++i)
+      out.print("<DataSet timestep=\"{:.9g}\" part=\"{}\" file=\"{}\"/>\n", entries[i].time, entries[i].part, entries[i].file);
+    out.print("</Collection>\n</VTKFile>\n");
+  }
+  result.files.insert(result.files.begin(), pvd);
+  return result;
+}
+
+}  // namespace admix::pipeline::io

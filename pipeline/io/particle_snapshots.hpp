@@ -1,0 +1,53 @@
+// SPDX-License-Identifier: MIT
+// Particle snapshots in the H5MD layout (de Buyl et al. 2014, H5MD 1.1):
+//   /particles/<group>/position/{step,time,value}  value [frames, N, 3]
+//   /particles/<group>/velocity/{step,time,value}
+//   /particles/<group>/radius, species, id          time-independent [N]
+// and their export to ParaView (.vtp per frame plus a .pvd time index), since ParaView does not
+// read H5MD.
+#pragma once
+
+#include "pipeline/io/h5.hpp"
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace admix::pipeline::io {
+
+struct ParticleFrame {
+  std::int64_t step = 0;
+  double time = 0.0;
+  std::vector<double> position;  // 3N, x y z per particle, m
+  std::vector<double> velocity;  // 3N, m/s (may be empty)
+  std::vector<double> radius;    // N, m (written with the first frame)
+  std::vector<std::int64_t> species;  // N
+  std::vector<std::int64_t> id;       // N
+};
+
+// Appends a frame; the first frame of a group also writes radius, species and id.
+void append_particle_frame(H5Writer& w, const std::string& group, const ParticleFrame& f);
+
+// Reads every frame of a group back.
+std::vector<ParticleFrame> read_particle_frames(const H5Reader& r, const std::string& group);
+
+// A triangle mesh stored as <path>/vertices [V,3] and <path>/triangles [F,3].
+struct MeshData {
+  std::string name;
+  std::vector<double> vertices;
+  std::vector<std::int64_t> triangles;
+};
+
+struct VtkExport {
+  std::vector<std::filesystem::path> files;  // every file written, .pvd first
+  int frames = 0;
+  int meshes = 0;
+};
+
+// Writes <out_dir>/<stem>_<group>_<frame>.vtp for every particle group and frame, carrier meshes
+// found anywhere under /carriers (groups holding `vertices` and `triangles`) as <stem>_<mesh>.vtp,
+// and one <stem>.pvd indexing all of them by time.
+VtkExport export_vtk(const std::filesystem::path& h5_file, const std::filesystem::path& out_dir);
+
+}  // namespace admix::pipeline::io
