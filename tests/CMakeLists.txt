@@ -20,11 +20,23 @@ foreach(src ${test_sources})
       set(lib admix_dem_${part})
     endif()
   endif()
-  # Helpers shared by the tests of one folder: tests/<stage>/.../*_support.cpp
+  # Helpers shared by the tests of one folder (tests/<stage>/.../*_support.cpp) are built once
+  # into a static library per folder and linked into each test of that folder.
   get_filename_component(dir ${src} DIRECTORY)
   file(GLOB support CONFIGURE_DEPENDS ${dir}/*_support.cpp)
-  add_executable(${name} ${src} ${support})
-  target_link_libraries(${name} PRIVATE ${lib} GTest::gtest_main GTest::gmock admix_warnings)
+  set(support_lib "")
+  if(support)
+    file(RELATIVE_PATH rel_dir ${CMAKE_CURRENT_SOURCE_DIR} ${dir})
+    string(REPLACE "/" "_" support_lib "support_${rel_dir}")
+    if(NOT TARGET ${support_lib})
+      add_library(${support_lib} STATIC ${support})
+      target_link_libraries(${support_lib} PUBLIC ${lib} GTest::gtest GTest::gmock PRIVATE admix_warnings)
+      target_compile_definitions(${support_lib} PUBLIC ADMIX_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                                                       ADMIX_BINARY_DIR="${CMAKE_BINARY_DIR}")
+    endif()
+  endif()
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE ${lib} ${support_lib} GTest::gtest_main GTest::gmock admix_warnings)
   target_compile_definitions(${name} PRIVATE ADMIX_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                              ADMIX_BINARY_DIR="${CMAKE_BINARY_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
