@@ -16,6 +16,10 @@
 
 using namespace admix::dem;
 
+// The timed phase in a function of its own, so that an instruction counter can be limited to it
+// (valgrind --tool=callgrind --toggle-collect=run_impact_phase).
+[[gnu::noinline]] void run_impact_phase(World& w, long steps) { w.run(steps); }
+
 int main(int argc, char** argv) {
   const double R_agg = argc > 1 ? std::atof(argv[1]) : 24.5e-6;
   const long impact_steps = argc > 2 ? std::atol(argv[2]) : 20000;
@@ -56,9 +60,9 @@ int main(int argc, char** argv) {
     const double cpu = cpu_now() - c0;
     const double ps = static_cast<double>(w.n_active()) * static_cast<double>(steps);
     std::printf("%-7s particles %6zu steps %6ld  wall %7.3f s %.3e p-steps/s  cpu %7.3f s %.3e p-steps/cpu-s"
-                "  rebuilds %lld  touching %zu  parallel %d\n",
+                "  rebuilds %lld  touching %zu listed %zu  parallel %d\n",
                 phase, w.n_active(), steps, secs, ps / secs, cpu, ps / cpu, static_cast<long long>(rebuilds),
-                w.n_touching(), w.uses_parallel_path() ? 1 : 0);
+                w.n_touching(), w.neighbor_list().size(), w.uses_parallel_path() ? 1 : 0);
   };
   auto t0 = std::chrono::steady_clock::now();
   std::int64_t r0 = w.stats().rebuilds;
@@ -83,7 +87,7 @@ int main(int argc, char** argv) {
   t0 = std::chrono::steady_clock::now();
   c0 = cpu_now();
   r0 = w.stats().rebuilds;
-  w.run(impact_steps);
+  run_impact_phase(w, impact_steps);
   secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   report("impact", impact_steps, secs, w.stats().rebuilds - r0);
   std::printf("skin %.3e m  dt %.3e s  max_overlap_peak %.3e m  KE %.3e J\n", w.skin(), w.dt(), w.max_overlap_peak(),

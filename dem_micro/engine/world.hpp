@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // The DEM world: species, spheres in structure-of-arrays storage, walls, the Verlet list and the
 // time step (DESIGN.md §3). A step is four named stages sharing one explicit StepContext:
-//   detect          displacement check (> skin/2 rebuilds the hierarchical-grid list), NaN and domain checks
+//   detect          displacement (measured in the drift) > skin/2 rebuilds the hierarchical-grid list;
+//                   NaN and domain checks
 //   contact_forces  the pair law (contact_law.hpp) on every listed pair
 //   reduce          pair results summed onto particles in ascending pair order, walls, body forces
 //   integrate       velocity Verlet (half kick, drift / half kick); spheres use I = 2/5 m R^2
@@ -116,6 +117,8 @@ struct StepContext {
   bool parallel = false;
   int threads = 1;
   double max_overlap = 0.0;  // over pairs and walls, this step
+  double max_displacement2 = 0.0;  // largest squared displacement since the last rebuild (from the drift)
+  double displacement2_sum = 0.0;  // their sum: non-finite exactly when a position is
 };
 
 class World {
@@ -198,7 +201,7 @@ class World {
   void stage_detect(StepContext& ctx);
   void stage_contact_forces(StepContext& ctx);
   void stage_reduce(StepContext& ctx);
-  void stage_integrate_first(const StepContext& ctx);
+  void stage_integrate_first(StepContext& ctx);
   void stage_integrate_second(const StepContext& ctx);
   void rebuild(StepContext& ctx);
   void wall_forces(std::size_t p, StepContext& ctx, double& max_delta);
@@ -231,7 +234,7 @@ class World {
   // for the deterministic parallel reduction).
   std::vector<int> pair_model_;
   std::vector<Vec3> pair_f_, pair_ti_, pair_tj_;
-  std::vector<double> pair_delta_, pair_a_;
+  std::vector<double> pair_delta_;
   // Per wall and particle (dense: walls are few).
   std::vector<std::vector<ContactHistory>> wall_hist_;
   std::vector<std::vector<Vec3>> wall_f_;

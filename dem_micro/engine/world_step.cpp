@@ -29,7 +29,7 @@ struct PairWrench {
 };
 
 // Returns false when the pair is apart and not attached (no force, history untouched).
-inline bool pair_wrench(const Vec3& xi, const Vec3& xj, const Vec3& vi, const Vec3& vj, const Vec3& wi,
+[[gnu::always_inline]] inline bool pair_wrench(const Vec3& xi, const Vec3& xj, const Vec3& vi, const Vec3& vj, const Vec3& wi,
                         const Vec3& wj, double ri, double rj, const PairMaterial& pm, const ContactScale& cs,
                         double dt, ContactHistory& h, PairWrench& out) {
   const Vec3 d = xj - xi;
@@ -37,7 +37,7 @@ inline bool pair_wrench(const Vec3& xi, const Vec3& xj, const Vec3& vi, const Ve
   const double rs = ri + rj;
   if (d2 >= rs * rs && !h.touching) return false;  // NaN fails this test and is evaluated (and caught)
   const double dist = std::sqrt(d2);
-  const Vec3 n = d / dist;
+  const Vec3 n = d * (1.0 / dist);
   const double delta = rs - dist;
   const double li = ri - 0.5 * delta;
   const double lj = rj - 0.5 * delta;
@@ -62,9 +62,9 @@ inline bool pair_wrench(const Vec3& xi, const Vec3& xj, const Vec3& vi, const Ve
   return true;
 }
 
-inline bool wrench_finite(const PairWrench& w) {
-  return std::isfinite(w.f.x() + w.f.y() + w.f.z() + w.ti.x() + w.ti.y() + w.ti.z() + w.tj.x() + w.tj.y() + w.tj.z());
-}
+// The force is checked here (naming the contact); a non-finite torque can only come from a
+// non-finite spin, which the velocity check of the second half kick reports by particle.
+inline bool wrench_finite(const PairWrench& w) { return std::isfinite(w.f.x() + w.f.y() + w.f.z()); }
 
 }  // namespace
 
@@ -91,7 +91,6 @@ void World::rebuild(StepContext& ctx) {
   }
   pair_f_.assign(np, Vec3::Zero());
   pair_delta_.assign(np, 0.0);
-  pair_a_.assign(np, 0.0);
   if (ctx.parallel) {
     pair_ti_.assign(np, Vec3::Zero());
     pair_tj_.assign(np, Vec3::Zero());
@@ -103,21 +102,22 @@ void World::rebuild(StepContext& ctx) {
 void World::stage_detect(StepContext& ctx) {
   const double half_skin2 = 0.25 * skin_ * skin_;
   const std::size_t n = x_.size();
-  bool need = list_dirty_;
-  const Domain* dom = def_.options.domain ? &*def_.options.domain : nullptr;
-  for (std::size_t p = 0; p < n; ++p) {
-    if (flags_[p] & kRemoved) continue;
-    const double d2 = (x_[p] - x_build_[p]).squaredNorm();
-    if (!(d2 <= half_skin2)) {
-      if (std::isnan(d2)) {
-        std::ostringstream os;
-        os << "step " << ctx.step << ": particle " << p << " has a non-finite position or velocity";
-        throw SimulationError(SimulationError::Kind::NonFinite, ctx.step, static_cast<int>(p), -1, -1, os.str());
-      }
-      need = true;
+  // The drift of stage_integrate_first measured the displacements since the last rebuild.
+  bool need = list_dirty_ || !(ctx.max_displacement2 <= half_skin2);
+  if (!std::isfinite(ctx.displacement2_sum) || need) {
+    for (std::size_t p = 0; p < n; ++p) {
+      if (x_[p].allFinite()) continue;
+      std::ostringstream os;
+      os << "step " << ctx.step << ": particle " << p << " has a non-finite position or velocity";
+      throw SimulationError(SimulationError::Kind::NonFinite, ctx.step, static_cast<int>(p), -1, -1, os.str());
     }
-    if (dom && !((x_[p].array() >= dom->lo.array()).all() && (x_[p].array() <= dom->hi.array()).all())) {
-      if (dom->policy == Domain::Policy::Throw) {
+  }
+  if (def_.options.domain) {
+    const Domain& dom = *def_.options.domain;
+    for (std::size_t p = 0; p < n; ++p) {
+      if (flags_[p] & kRemoved) continue;
+      if ((x_[p].array() >= dom.lo.array()).all() && (x_[p].array() <= dom.hi.array()).all()) continue;
+      if (dom.policy == Domain::Policy::Throw) {
         std::ostringstream os;
         os.precision(9);
         os << "step " << ctx.step << ": particle " << p << " left the domain at (" << x_[p].x() << ", " << x_[p].y()
@@ -187,7 +187,6 @@ void World::stage_contact_forces(StepContext& ctx) {
         }
         pair_delta_[k] = pw.delta;
         pair_f_[k] = pw.f;
-        pair_a_[k] = pw.a;
         if (!(pw.delta <= frac * mod.cs.R_star) || !wrench_finite(pw)) throw_pair_error(k, ctx);
         if (pw.delta > max_delta) max_delta = pw.delta;
         fi += pw.f;
@@ -219,7 +218,6 @@ void World::stage_contact_forces(StepContext& ctx) {
     pair_f_[k] = pw.f;
     pair_ti_[k] = pw.ti;
     pair_tj_[k] = pw.tj;
-    pair_a_[k] = pw.a;
     if (!(pw.delta <= frac * mod.cs.R_star) || !wrench_finite(pw)) bad = std::min(bad, k);
     if (pw.delta > max_delta) max_delta = pw.delta;
   }
@@ -318,21 +316,28 @@ void World::stage_reduce(StepContext& ctx) {
   ctx.max_overlap = max_delta;
 }
 
-void World::stage_integrate_first(const StepContext& ctx) {
+void World::stage_integrate_first(StepContext& ctx) {
   const double h = 0.5 * ctx.dt;
   const double dt = ctx.dt;
   const std::size_t n = x_.size();
-  auto body = [&](std::size_t p) {
+  double max_d2 = 0.0;
+  double sum_d2 = 0.0;
+  auto body = [&](std::size_t p, double& m, double& sum) {
     v_[p] += (h * inv_m_[p]) * f_[p];
     w_[p] += (h * inv_i_[p]) * t_[p];
     x_[p] += dt * v_[p];
+    const double d2 = (x_[p] - x_build_[p]).squaredNorm();
+    m = d2 > m ? d2 : m;
+    sum += d2;
   };
   if (ctx.parallel) {
-#pragma omp parallel for schedule(static) num_threads(ctx.threads)
-    for (std::size_t p = 0; p < n; ++p) body(p);
+#pragma omp parallel for schedule(static) num_threads(ctx.threads) reduction(max : max_d2) reduction(+ : sum_d2)
+    for (std::size_t p = 0; p < n; ++p) body(p, max_d2, sum_d2);
   } else {
-    for (std::size_t p = 0; p < n; ++p) body(p);
+    for (std::size_t p = 0; p < n; ++p) body(p, max_d2, sum_d2);
   }
+  ctx.max_displacement2 = max_d2;
+  ctx.displacement2_sum = sum_d2;
 }
 
 void World::stage_integrate_second(const StepContext& ctx) {
