@@ -6,6 +6,8 @@
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/convex_hull_3.h>
 
+#include <algorithm>
+#include <array>
 #include <string>
 
 namespace admix::dem::shapes {
@@ -26,18 +28,34 @@ double convex_hull_volume(const std::vector<Vec3>& points) {
   Mesh hull;
   CGAL::convex_hull_3(pts.begin(), pts.end(), hull);
   if (hull.number_of_faces() < 4) throw ShapeError("convex hull is degenerate (points are coplanar)");
-  double six_volume = 0.0;
+  // CGAL's face order is not guaranteed to be the same from run to run; sum in a canonical order
+  // (each face rotated to start at its lexicographically smallest vertex, faces sorted) so the
+  // volume is bit-identical whenever the hull is.
+  auto less = [](const Vec3& a, const Vec3& b) {
+    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+  };
+  std::vector<std::array<Vec3, 3>> faces;
+  faces.reserve(hull.number_of_faces());
   for (auto f : hull.faces()) {
-    Point q[3];
+    std::array<Vec3, 3> q;
     int k = 0;
     for (auto v : CGAL::vertices_around_face(hull.halfedge(f), hull)) {
-      if (k < 3) q[k] = hull.point(v);
+      if (k < 3) q[k] = Vec3(hull.point(v).x(), hull.point(v).y(), hull.point(v).z());
       ++k;
     }
     if (k != 3) throw ShapeError("convex hull face is not a triangle");
-    const Vec3 a(q[0].x(), q[0].y(), q[0].z()), b(q[1].x(), q[1].y(), q[1].z()), c(q[2].x(), q[2].y(), q[2].z());
-    six_volume += a.dot(b.cross(c));
+    while (less(q[1], q[0]) || less(q[2], q[0])) std::rotate(q.begin(), q.begin() + 1, q.end());
+    faces.push_back(q);
   }
+  std::sort(faces.begin(), faces.end(), [&](const auto& a, const auto& b) {
+    for (int i = 0; i < 3; ++i) {
+      if (less(a[i], b[i])) return true;
+      if (less(b[i], a[i])) return false;
+    }
+    return false;
+  });
+  double six_volume = 0.0;
+  for (const auto& q : faces) six_volume += q[0].dot(q[1].cross(q[2]));
   return six_volume / 6.0;
 }
 

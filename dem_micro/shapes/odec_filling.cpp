@@ -126,7 +126,12 @@ OdecResult odec_fill(const TriangleMesh& mesh, const OdecDef& def) {
       break;
     }
   }
-  out.uncovered_area_fraction = std::max(uncovered_area, 0.0) / total_area;
+  // Recount rather than trust the running difference, which leaves round-off at full cover.
+  double uncovered = 0.0;
+  for (int i = 0; i < nv; ++i) {
+    if (!(gap[i] < def.skip_distance)) uncovered += areas[i];
+  }
+  out.uncovered_area_fraction = uncovered / total_area;
   out.spheres = remove_contained_spheres(placed, def.containment_tolerance, &out.removed_contained);
   if (out.spheres.radii.empty()) {
     throw ShapeError("ODEC placed no sphere: every tangent sphere was below min_radius = " +

@@ -3,6 +3,7 @@
 // 0.848842, from the exact ellipsoid areas), volume 4/3 pi abc and inertia V/5 (b^2 + c^2) per
 // unit density, principal dimensions, convexity of a convex body, roundness of a sphere, and the
 // mesh checks (closed, star-shaped).
+#include "dem_micro/shapes/convex_hull.hpp"
 #include "dem_micro/shapes/icosphere.hpp"
 #include "dem_micro/shapes/mesh_properties.hpp"
 #include "dem_micro/shapes/shape_metrics.hpp"
@@ -81,6 +82,15 @@ TEST(ShapeMetrics, DentedBodyHasConvexityBelowOne) {
   const ShapeMetrics m = compute_shape_metrics(mesh);
   EXPECT_LT(m.convexity, 0.999);
   EXPECT_GT(m.convexity, 0.9);
+}
+
+TEST(ShapeMetrics, HullVolumeDoesNotDependOnPointOrder) {
+  // Bit-identical whatever the input order (the result must not change with thread scheduling).
+  TriangleMesh mesh = make_ellipsoid_mesh(2.0, 1.3, 0.7, 4);
+  for (size_t i = 0; i < mesh.vertices.size(); ++i) mesh.vertices[i] *= 1.0 + 0.05 * std::sin(7.0 * i);
+  std::vector<Vec3> reversed(mesh.vertices.rbegin(), mesh.vertices.rend());
+  EXPECT_EQ(convex_hull_volume(mesh.vertices), convex_hull_volume(reversed));
+  EXPECT_LE(mesh_mass_properties(mesh).volume, convex_hull_volume(mesh.vertices));
 }
 
 TEST(ShapeMetricsErrors, OpenMeshIsRejected) {
