@@ -73,6 +73,8 @@ void validate_impact(const Agglomerate& agglomerate, const ImpactDef& def) {
   for (double v : def.speeds)
     if (!(v > 0.0) || !std::isfinite(v)) fail("impact speeds must be positive (got " + std::to_string(v) + " m/s)");
   if (!(def.gap >= 0.0)) fail("the initial gap must be >= 0");
+  if (def.fixed_direction && !(def.fixed_direction->norm() > 0.0) )
+    fail("a fixed impact direction must be a non-zero vector");
   validate_species(def.target);
   validate_species(agglomerate.primary);
   if (def.gamma_carrier_drug && !(*def.gamma_carrier_drug >= 0.0)) fail("gamma_carrier_drug must be >= 0");
@@ -88,7 +90,7 @@ ImpactOutcome run_impact(const Agglomerate& agg, const ImpactDef& def, int speed
   const int n = static_cast<int>(agg.positions.size());
   const double speed = def.speeds.at(static_cast<std::size_t>(speed_index));
   const std::uint64_t seed = impact_seed(def.master_seed, static_cast<std::uint64_t>(direction_index));
-  const V3 dir = direction_from_seed(seed);  // the agglomerate's velocity direction
+  const V3 dir = def.fixed_direction ? V3(def.fixed_direction->normalized()) : direction_from_seed(seed);
 
   WorldDef wd;
   wd.species = {agg.primary, def.target};

@@ -30,6 +30,9 @@ struct ImpactDef {
   std::vector<double> speeds{1.0};           // m/s, > 0
   int n_directions = 30;
   std::uint64_t master_seed = 1;
+  // When set, every impact moves along this (normalised) direction instead of a seeded one
+  // (benchmarks against a peer code that shoots along a lattice axis).
+  std::optional<Eigen::Vector3d> fixed_direction;
   double gap = 1e-6;  // surface gap between agglomerate and carrier at the start, m
   // Engine settings (0 = the engine's defaults: 0.2 of the Rayleigh time, automatic skin).
   double dt = 0.0;

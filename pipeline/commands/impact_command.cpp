@@ -49,6 +49,8 @@ Schema impact_schema() {
             .min = 0.0, .min_exclusive = true, .doc = "impact speeds V"});
   s.add(Key{.path = "impact.n_directions", .type = Type::Integer, .default_value = std::int64_t{d.n_directions},
             .min = 1.0, .doc = "directions per speed, uniform on the sphere (seeded)"});
+  s.add(Key{.path = "impact.direction", .type = Type::RealList, .optional = true,
+            .doc = "fixed velocity direction [x, y, z] for every impact (benchmarks); absent: seeded uniform"});
   s.add(Key{.path = "impact.seed", .type = Type::Integer, .default_value = std::int64_t{1}, .min = 0.0,
             .doc = "master seed: direction k uses seed f(master, k)"});
   s.add(Key{.path = "impact.gap", .type = Type::Real, .unit = "m", .default_value = d.gap, .min = 0.0,
@@ -92,6 +94,12 @@ dem::ImpactDef read_impact_def(const config::Config& c) {
   if (d.speeds.empty()) throw config::InputError({c.error("impact.speeds", "at least one impact speed is needed")});
   d.n_directions = static_cast<int>(c.integer("impact.n_directions"));
   d.master_seed = static_cast<std::uint64_t>(c.integer("impact.seed"));
+  if (c.has("impact.direction")) {
+    const auto& v = c.reals("impact.direction");
+    if (v.size() != 3 || !(Eigen::Vector3d(v[0], v[1], v[2]).norm() > 0.0))
+      throw config::InputError({c.error("impact.direction", "needs three numbers, not all zero")});
+    d.fixed_direction = Eigen::Vector3d(v[0], v[1], v[2]);
+  }
   d.gap = c.real("impact.gap");
   if (c.has("impact.dt")) d.dt = c.real("impact.dt");
   d.dt_fraction = c.real("impact.dt_fraction");
