@@ -217,13 +217,18 @@ Sample draw_sample(const FamilyParams& p, int n, CounterStream& rng) {
     s.n_trials = p.n_trials;
     s.k.resize(static_cast<std::size_t>(n));
   }
+  // All draws share one parameter set: the beta-binomial is inverted on its tabulated CDF
+  // (O(log n) per draw) instead of through a Beta and a binomial quantile.
+  std::vector<double> table;
+  if (p.family == BoundedFamily::BetaBinomial) table = beta_binomial_cdf_table(p.n_trials, p.a, p.b);
   for (std::size_t i = 0; i < s.x.size(); ++i) {
     const double u1 = rng.uniform();
     const double u2 = rng.uniform();
     switch (p.family) {
       case BoundedFamily::Beta: s.x[i] = beta_quantile(p.a, p.b, u1); break;
       case BoundedFamily::BetaBinomial:
-        s.k[i] = beta_binomial_quantile(p.n_trials, p.a, p.b, u1, u2);
+        s.k[i] = static_cast<int>(std::min<std::ptrdiff_t>(
+            std::lower_bound(table.begin(), table.end(), u1) - table.begin(), p.n_trials));
         s.x[i] = static_cast<double>(s.k[i]) / p.n_trials;
         break;
       case BoundedFamily::ZeroOneInflatedBeta:

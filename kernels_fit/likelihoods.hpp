@@ -72,7 +72,8 @@ Sample draw_sample(const FamilyParams& p, int n, CounterStream& rng);
 // P(K <= k), k = 0..n_trials, of the beta-binomial (built once per parameter set).
 std::vector<double> beta_binomial_cdf_table(int n_trials, double a, double b);
 
-// Beta-binomial count given a uniform pair (used by the sampler and by tests).
+// Beta-binomial count by two-stage inversion (p = Beta quantile of u_p, then the binomial
+// quantile of u_k): the mixture definition itself, an independent check of the tabulated sampler.
 int beta_binomial_quantile(int n_trials, double a, double b, double u_p, double u_k);
 
 // Exact zeros and ones in the sample (weighted).

@@ -36,6 +36,15 @@ OptimiserResult minimise_bounded(const Objective& f, Eigen::VectorXd u0, const E
   Eigen::MatrixXd h(n, n);
   r.value = f(r.u, &g, &h);
   if (!std::isfinite(r.value) || !finite_all(g)) return r;
+  // Largest gradient component over the variables not held at a bound.
+  auto free_norm = [&](const Eigen::VectorXd& grad, const Eigen::VectorXd& u) {
+    double m = 0.0;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const bool held = (u[i] <= lower[i] && grad[i] > 0.0) || (u[i] >= upper[i] && grad[i] < 0.0);
+      if (!held) m = std::max(m, std::abs(grad[i]));
+    }
+    return m;
+  };
   double lambda = 0.0;
   for (r.iterations = 0; r.iterations < options.max_iterations; ++r.iterations) {
     // Variables held at a bound by a gradient pointing outwards are fixed for this step.
@@ -76,23 +85,22 @@ OptimiserResult minimise_bounded(const Objective& f, Eigen::VectorXd u0, const E
       Eigen::VectorXd gt(n);
       Eigen::MatrixXd ht(n, n);
       const double ft = f(trial, &gt, &ht);
-      if (std::isfinite(ft) && finite_all(gt) && ft <= r.value) {
-        const double decrease = r.value - ft;
+      // Near the optimum the decrease of f falls below its rounding noise (sums of log-gamma
+      // terms of size |f|) while the gradient is still accurate: there a step is also accepted
+      // when f stays within the noise and the gradient shrinks, so Newton keeps converging.
+      const double noise = 1e-13 * std::max(1.0, std::abs(r.value));
+      const bool better = std::isfinite(ft) && finite_all(gt) &&
+                          (ft <= r.value || (ft <= r.value + noise && free_norm(gt, trial) < free_norm(g, r.u)));
+      if (better) {
         r.u = trial;
         r.value = ft;
         g = gt;
         h = ht;
         lambda /= 4.0;
         accepted = true;
-        if (step < options.step_tolerance ||
-            decrease <= options.step_tolerance * std::max(1.0, std::abs(ft)) * 1e-3) {
+        if (step < options.step_tolerance) {
           // No further progress possible in floating point: converged if the gradient agrees.
-          double gm = 0.0;
-          for (Eigen::Index i = 0; i < n; ++i) {
-            const bool held = (r.u[i] <= lower[i] && g[i] > 0.0) || (r.u[i] >= upper[i] && g[i] < 0.0);
-            if (!held) gm = std::max(gm, std::abs(g[i]));
-          }
-          r.converged = gm < 1e3 * options.gradient_tolerance + 1e-7;
+          r.converged = free_norm(g, r.u) < 1e-6;
           r.at_bound = ((r.u - lower).array() <= 0.0).any() || ((upper - r.u).array() <= 0.0).any();
           return r;
         }
@@ -100,7 +108,12 @@ OptimiserResult minimise_bounded(const Objective& f, Eigen::VectorXd u0, const E
         lambda = std::max(4.0 * lambda, 1e-6 * scale);
       }
     }
-    if (!accepted) break;
+    if (!accepted) {
+      // No step improves f or the gradient within rounding: the point is as good as double
+      // precision allows if the gradient is already tiny.
+      r.converged = free_norm(g, r.u) < 1e-7;
+      break;
+    }
   }
   r.at_bound = ((r.u - lower).array() <= 0.0).any() || ((upper - r.u).array() <= 0.0).any();
   return r;

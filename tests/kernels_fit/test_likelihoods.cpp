@@ -65,6 +65,22 @@ TEST(Likelihoods, BetaBinomialSamplerFollowsItsCdf) {
   EXPECT_GT(ks_distance(wrong, s), 1.95 / std::sqrt(20000.0));
 }
 
+TEST(Likelihoods, TwoStageBetaBinomialDrawsFollowTheTabulatedCdf) {
+  // p ~ Beta, K ~ Binomial(n, p), drawn by two inversions, against the tabulated CDF used by
+  // draw_sample: the two constructions agree.
+  const FamilyParams p{BoundedFamily::BetaBinomial, 0.7, 1.3, 0.0, 0.0, 30};
+  CounterStream rng(8, 8, 8);
+  Sample s;
+  s.n_trials = 30;
+  for (int i = 0; i < 20000; ++i) {
+    const double u1 = rng.uniform();
+    const double u2 = rng.uniform();
+    s.k.push_back(beta_binomial_quantile(30, 0.7, 1.3, u1, u2));
+    s.x.push_back(s.k.back() / 30.0);
+  }
+  EXPECT_LT(ks_distance(p, s), 1.95 / std::sqrt(20000.0));
+}
+
 TEST(Likelihoods, KsDistanceOfExactQuantilesIsHalfAStep) {
   // x_i = F^-1((i - 1/2) / n) gives sup |F_n - F| = 1 / (2 n) for a continuous F.
   const FamilyParams p{BoundedFamily::Beta, 2.0, 5.0, 0.0, 0.0, 0};

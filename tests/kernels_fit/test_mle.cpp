@@ -94,6 +94,21 @@ TEST(Mle, BetaBinomialRecoversAModerateCase) {
   EXPECT_NEAR(f.params.b, 5.0, 4.0 * std::sqrt(f.covariance(1, 1)));
 }
 
+TEST(Mle, BetaBinomialConvergesOnLargeAgglomerates) {
+  // N_0 = 500: the log-likelihood is a sum of log-gamma terms of size ~1e3 whose decrease near the
+  // optimum falls below their rounding noise; the optimiser must still report convergence (it
+  // follows the gradient there) and reach the score equations' root.
+  int failures = 0;
+  for (int n : {30, 100, 300}) {
+    for (std::uint64_t r = 0; r < 60; ++r) {
+      const Sample s = testing::synthetic_sample({BoundedFamily::BetaBinomial, 2.0, 5.0, 0.0, 0.0, 500}, n, 2027, r);
+      const FamilyFit f = fit_family(BoundedFamily::BetaBinomial, s, std::vector<double>(s.x.size(), 1.0));
+      failures += !(f.admissible && f.converged);
+    }
+  }
+  EXPECT_EQ(failures, 0);
+}
+
 TEST(Mle, ZeroOneInflatedBetaHasClosedFormInflation) {
   const FamilyParams truth{BoundedFamily::ZeroOneInflatedBeta, 2.0, 3.0, 0.2, 0.1, 0};
   const Sample s = testing::synthetic_sample(truth, 2000, 8);

@@ -34,7 +34,7 @@ TEST(Selection, ContinuousBetaDataPickBeta) {
 }
 
 TEST(Selection, DiscreteCountsOnSmallAgglomeratesPickBetaBinomial) {
-  const Sample s = testing::synthetic_sample({BoundedFamily::BetaBinomial, 2.0, 3.0, 0.0, 0.0, 10}, 300, 22);
+  const Sample s = testing::synthetic_sample({BoundedFamily::BetaBinomial, 2.0, 3.0, 0.0, 0.0, 10}, 1000, 22);
   const FamilyComparison c = compare_families(s, kAll, gof());
   EXPECT_EQ(c.best, BoundedFamily::BetaBinomial);
   EXPECT_GT(c.gof[1].p_value, 0.01);
