@@ -163,13 +163,23 @@ CollisionOutcome collide(const CollideDef& def, double speed) {
   bool touched = false;
   bool rebounded = false;
   bool finished = false;
+  // Contact time from the instants the overlap crosses the touch level (0) going in and the
+  // break level (-delta_C; 0 for Hertz) going out, each interpolated linearly within its step,
+  // so it does not carry the +-1 step granularity of counting attached steps.
+  const double break_level = -scale.cs.delta_C;
+  double delta_prev = -gap;
+  double t_in = 0.0;
   for (std::int64_t step = 0; step < max_steps && !finished; ++step) {
     world.step();
     const PairState s = pair_state(world, pair);
+    const double delta = scale.radius_sum - s.distance;
+    const double t = world.time();
     if (s.attached) {
+      if (!touched) {
+        t_in = delta > delta_prev ? t - dt * delta / (delta - delta_prev) : t;
+      }
       touched = true;
-      const double delta = scale.radius_sum - s.distance;
-      out.contact_time_s += dt;
+      out.contact_time_s = t - t_in;
       out.max_overlap_m = std::max(out.max_overlap_m, delta);
       out.min_force_N = std::min(out.min_force_N, s.force);
       out.separation_overlap_m = delta;
@@ -180,9 +190,12 @@ CollisionOutcome collide(const CollideDef& def, double speed) {
         finished = true;
       }
     } else if (touched) {
+      const double frac = delta_prev > delta ? (delta_prev - break_level) / (delta_prev - delta) : 1.0;
+      out.contact_time_s = (t - dt) + dt * std::clamp(frac, 0.0, 1.0) - t_in;
       out.restitution = s.rate / speed;
       finished = true;
     }
+    delta_prev = delta;
   }
   if (!finished) out.stuck = true;
   if (out.stuck) out.restitution = 0.0;

@@ -38,7 +38,7 @@ struct CollisionOutcome {
   double restitution = 0.0;           // separation speed / approach speed; 0 when stuck
   bool stuck = false;                 // attached at the end (turned back while touching, or out of time)
   double max_overlap_m = 0.0;
-  double contact_time_s = 0.0;        // time the contact was attached
+  double contact_time_s = 0.0;        // from touch (delta = 0) to break (delta = -delta_C), interpolated
   double min_force_N = 0.0;           // most tensile normal force (negative: tension; 0 for Hertz)
   double separation_overlap_m = 0.0;  // overlap at the last attached step (JKR: about -delta_C)
   double dt_s = 0.0;

@@ -24,11 +24,13 @@ Command make_pbm_command();   // pipeline/commands/pbm_command.cpp
 
 Command make_agglomerate_command();  // pipeline/commands/agglomerate_command.cpp
 Command make_impact_command();       // pipeline/commands/impact_command.cpp
+Command make_collide_command();      // pipeline/commands/collide_command.cpp
 
 std::vector<Command> all_commands() {
   return {
       make_agglomerate_command(),
       make_carriers_command(),
+      make_collide_command(),
       make_config_command(),
       make_export_vtk_command(),
       make_fit_command(),
