@@ -54,6 +54,22 @@ WallState wall_state(const WallDef& w, double t) {
   return s;
 }
 
+std::vector<WallDef> make_box_walls(const Vec3& lo, const Vec3& hi, const Material& material, double work_of_adhesion,
+                                    const WallMotion& motion, const std::string& name) {
+  if (!(lo.array() < hi.array()).all()) throw std::invalid_argument("box '" + name + "': lo must be below hi on every axis");
+  std::vector<WallDef> walls;
+  const char* axis = "xyz";
+  for (int a = 0; a < 3; ++a) {
+    Vec3 n = Vec3::Zero();
+    n[a] = 1.0;
+    walls.push_back(WallDef{.name = name + "-" + axis[a], .kind = WallKind::Plane, .point = lo, .direction = n,
+                            .material = material, .work_of_adhesion = work_of_adhesion, .motion = motion});
+    walls.push_back(WallDef{.name = name + "+" + axis[a], .kind = WallKind::Plane, .point = hi, .direction = -n,
+                            .material = material, .work_of_adhesion = work_of_adhesion, .motion = motion});
+  }
+  return walls;
+}
+
 WallGap wall_gap(const WallDef& w, const WallState& s, const Vec3& x, double r) {
   WallGap g;
   if (w.kind == WallKind::Plane) {

@@ -11,6 +11,7 @@
 #include <Eigen/Geometry>
 
 #include <string>
+#include <vector>
 
 namespace admix::dem {
 
@@ -55,6 +56,12 @@ struct WallState {
 // bad material or a negative frequency.
 void validate_wall(const WallDef& w);
 WallState wall_state(const WallDef& w, double t);
+
+// The six inward-facing planes of the box [lo, hi] (names "<name>-x", "<name>+x", ...), all with
+// the given material and motion: a box is a set of planes (a moving box moves rigidly).
+std::vector<WallDef> make_box_walls(const Vec3& lo, const Vec3& hi, const Material& material,
+                                    double work_of_adhesion = 0.0, const WallMotion& motion = {},
+                                    const std::string& name = "box");
 
 // Overlap of a sphere (centre x, radius r) with a wall and the unit normal from the sphere to
 // the wall (the contact law's n, with the wall as body j).

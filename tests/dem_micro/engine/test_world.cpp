@@ -168,6 +168,24 @@ TEST(Walls, MotionLaws) {
   EXPECT_NE(error_of([&] { validate_wall(bad); }).find("wall 'lid'"), std::string::npos);
 }
 
+TEST(Walls, BoxHoldsAGasOfSpheres) {
+  // Elastic spheres in a box of walls: none escapes, and the kinetic energy is kept (e = 1).
+  const Species s = primary(0.0);
+  World w(WorldDef{.species = {s},
+                   .walls = make_box_walls(Vec3::Constant(-10e-6), Vec3::Constant(10e-6), s.material),
+                   .options = {.dt_fraction = 0.05}});
+  test::add_block(w, 0, 2, 6e-6, 0.1, 1.0, 3);
+  const double ke0 = w.kinetic_energy_translational();
+  w.run(40000);  // 40000 x 2.6 ns at up to 1 m/s: several crossings of the 20 um box
+  for (std::size_t p = 0; p < w.n_particles(); ++p) {
+    EXPECT_TRUE((w.position(static_cast<int>(p)).array().abs() < 10e-6).all());
+  }
+  EXPECT_NEAR(w.kinetic_energy_translational() + w.kinetic_energy_rotational() + w.contact_potential_energy(), ke0,
+              1e-3 * ke0);
+  EXPECT_EQ(w.definition().walls.size(), 6u);
+  EXPECT_EQ(w.definition().walls[1].name, "box+x");
+}
+
 TEST(Walls, RotatingDrumDragsASphere) {
   // A sphere resting on the inside of a drum (gravity -y) that turns starts to move with the wall.
   Material m = primary(0.0).material;
