@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 namespace admix::dem::shapes {
@@ -68,6 +69,8 @@ TEST(CarrierGenerator, SectionSpectrumOf50BodiesMatchesRequest) {
     for (int n = 0; n <= 30; ++n) mean_square[n] += s.descriptors[n] * s.descriptors[n] / bodies;
   }
   const double d2 = std::sqrt(mean_square[2]), d3 = std::sqrt(mean_square[3]), d8 = std::sqrt(mean_square[8]);
+  std::printf("section rms over %d bodies x 3 sections: D2 %.5f D3 %.5f D8 %.5f (request 0.1, 0.05, 0.015)\n", bodies, d2,
+              d3, d8);
   EXPECT_NEAR(d2, 0.1, 0.01);
   EXPECT_NEAR(d3, 0.05, 0.005);
   EXPECT_NEAR(d8, 0.015, 0.0015);
