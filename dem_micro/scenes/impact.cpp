@@ -9,6 +9,7 @@
 #include "dem_micro/scenes/seeded_random.hpp"
 
 #include <omp.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -53,6 +54,13 @@ Measured measure(const World& w, int n) {
   m.state.captured = count_captured(n, m.drug_edges, m.attached);
   m.state.fragments = fragment_statistics(n, m.drug_edges).n_fragments;
   return m;
+}
+
+// CPU time of the calling thread (POSIX), s.
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 ParticleSnapshot take_snapshot(const World& w) {
@@ -128,7 +136,9 @@ ImpactOutcome run_impact(const Agglomerate& agg, const ImpactDef& def, int speed
         const std::int64_t ns = (world.step_count() / def.snapshot_interval + 1) * def.snapshot_interval;
         next = std::min(next, ns);
       }
+      const double cpu0 = thread_cpu_seconds();
       world.run(next - world.step_count());
+      out.engine_cpu_seconds += thread_cpu_seconds() - cpu0;
       if (snapshots && world.step_count() % def.snapshot_interval == 0) out.snapshots.push_back(take_snapshot(world));
     }
   };
@@ -225,6 +235,7 @@ ImpactSweep run_impact_sweep(const Agglomerate& agg, const ImpactDef& def, const
   for (const ImpactOutcome& o : sweep.impacts) {
     sweep.particle_steps += o.particle_steps;
     sweep.compute_seconds += o.engine_seconds;
+    sweep.cpu_seconds += o.engine_cpu_seconds;
   }
   return sweep;
 }

@@ -71,6 +71,7 @@ struct ImpactOutcome {
   std::int64_t initial_contacts = 0;  // C_0
   double particle_steps = 0.0;        // primaries x steps
   double engine_seconds = 0.0;        // wall time inside the engine's steps
+  double engine_cpu_seconds = 0.0;    // CPU time of the impact's thread over the same steps
   std::vector<ParticleSnapshot> snapshots;
 };
 
@@ -78,7 +79,10 @@ struct ImpactSweep {
   std::vector<ImpactOutcome> impacts;  // speed-major: impact = speed_index * n_directions + direction
   double particle_steps = 0.0;
   double compute_seconds = 0.0;        // engine time summed over impacts (one thread each)
+  double cpu_seconds = 0.0;            // the impacts' thread CPU time over their steps
   double particle_steps_per_s() const { return compute_seconds > 0.0 ? particle_steps / compute_seconds : 0.0; }
+  // Per CPU second: unaffected by other processes competing for the cores.
+  double particle_steps_per_cpu_s() const { return cpu_seconds > 0.0 ? particle_steps / cpu_seconds : 0.0; }
 };
 
 // Checks the definition and the agglomerate (std::invalid_argument naming the item).

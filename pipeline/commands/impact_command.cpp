@@ -178,6 +178,7 @@ int run_impact_command(const config::Config& cfg, const CommonOptions& opts) {
   w.write(g + "/particle_steps", sweep.particle_steps);
   w.write(g + "/engine_seconds", sweep.compute_seconds);
   w.write(g + "/particle_steps_per_s", sweep.particle_steps_per_s());
+  w.write(g + "/engine_cpu_seconds", sweep.cpu_seconds);
   w.attribute(g + "/particle_steps_per_s", "meaning",
               std::string("primaries x steps over engine time, summed over impacts (one thread each)"));
   std::vector<std::int64_t> c0;
@@ -200,6 +201,7 @@ int run_impact_command(const config::Config& cfg, const CommonOptions& opts) {
       .add("largest_fragment_mean", largest)
       .add("damage_ratio_mean", damage)
       .add("particle_steps_per_s", sweep.particle_steps_per_s())
+      .add("particle_steps_per_cpu_s", sweep.particle_steps_per_cpu_s())
       .add("max_overlap_m", max_overlap)
       .add("n_primaries", agg.n_particles)
       .add("output", out_path.string());
