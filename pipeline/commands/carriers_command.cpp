@@ -8,8 +8,10 @@
 //   spectrum/{requested,achievable,measured,weights,clamped}   for spectrum bodies
 //   multisphere/{offsets_m,radii_m,mass_kg,volume_m3,principal_inertia_kg_m2,orientation_wxyz,
 //                centre_of_mass_m,sphere_count,union_volume_ratio,dice,uncovered_area_fraction,...}
-// with attributes id (index in the set, file order) and shape. Carriers are independent and
-// seeded by (seed, stream = id unless given), so the result does not depend on --threads.
+// with attributes id (index in the set, file order) and shape; /carriers/names (id order) and
+// /carriers/descriptors [n_carriers, k] with /carriers/descriptor_names for impact records.
+// Carriers are independent and seeded by (seed, stream = id unless given), so the result does
+// not depend on --threads.
 #include "pipeline/commands/registry.hpp"
 
 #include "dem_micro/shapes/carrier_build.hpp"
@@ -54,6 +56,8 @@ Schema carriers_schema() {
   real("generation.equivalent_diameter", "m", 100e-6, 0.0, true, "volume-equivalent diameter of every carrier");
   integer("generation.n_max", 30, 2, 200, "highest spherical-harmonic degree (raised to the highest explicit mode)");
   integer("generation.icosphere_level", 0, 0, 7, "surface resolution (0: about 60/n_max degrees; ellipsoids: 6)");
+  integer("generation.realisations", 1, 1, 10000,
+          "candidate field realisations per carrier; the one whose sections best match the requested D_n is kept");
   real("generation.irregularity_exponent", "", 2.0, std::nullopt, false, "D_n = D3 (n/3)^-p for n = 4..7");
   real("generation.roughness_exponent", "", 2.0, std::nullopt, false, "D_n = D8 (n/8)^-p for n >= 9");
   integer("metrics.section_samples", 2048, 64, 1 << 20, "polar-radius samples per central section");
@@ -133,6 +137,7 @@ shapes::CarrierBuildDef read_carrier(const config::Config& c, const std::string&
   g.icosphere_level = static_cast<int>(c.has(p + ".icosphere_level") ? c.integer(p + ".icosphere_level")
                                                                      : c.integer("generation.icosphere_level"));
   g.spectrum.n_max = static_cast<int>(c.has(p + ".n_max") ? c.integer(p + ".n_max") : c.integer("generation.n_max"));
+  d.realisations = static_cast<int>(c.integer("generation.realisations"));
   g.spectrum.irregularity_exponent = c.real("generation.irregularity_exponent");
   g.spectrum.roughness_exponent = c.real("generation.roughness_exponent");
   const bool has_descriptors = c.has(p + ".d2") || c.has(p + ".d3") || c.has(p + ".d8") || c.has(p + ".modes");
@@ -251,6 +256,11 @@ void write_carrier(io::H5Writer& w, const shapes::CarrierBuild& b, int id, const
     w.write(sg + "/weights", b.spectrum->weights);
     w.write(sg + "/clamped", b.spectrum->clamped);
     w.attribute(sg + "/achievable", "definition", std::string("sqrt(E[D_m^2]) of central sections for the weights"));
+    w.write(sg + "/realisation", static_cast<std::int64_t>(b.realisation));
+    w.write(sg + "/stream", static_cast<std::int64_t>(b.stream));
+    w.write(sg + "/realisation_score", b.realisation_score);
+    w.attribute(sg + "/realisation_score", "definition",
+                std::string("sum over the requested modes of ln(section D_n / requested D_n)^2"));
   }
   if (b.odec && b.body) {
     const auto& t = *b.body;
@@ -347,6 +357,28 @@ int run_carriers(const config::Config& cfg, const CommonOptions& opts) {
                            b.name, m.equivalent_diameter * 1e6, m.sphericity, m.elongation, m.flatness, m.convexity,
                            m.ra_relative, m.roundness, static_cast<int>(count.back()), ratio.back(), dice.back());
   }
+  // One row per carrier (id order) of the descriptors an impact record carries with it.
+  const std::vector<std::string> descriptor_names = {
+      "requested_D2", "requested_D3", "requested_D8", "section_D2", "section_D3", "section_D8",
+      "sphericity",   "elongation",   "flatness",     "convexity",  "roundness",  "ra_relative",
+      "rms_relative", "sphere_count"};
+  std::vector<double> table;
+  for (int i = 0; i < n; ++i) {
+    const auto& b = builds[i];
+    auto requested = [&](int k) {
+      return b.spectrum && k < static_cast<int>(b.spectrum->requested.size()) ? b.spectrum->requested[k] : 0.0;
+    };
+    auto section = [&](int k) {
+      return k < static_cast<int>(b.metrics.section_descriptors.size()) ? b.metrics.section_descriptors[k] : 0.0;
+    };
+    const auto& m = b.metrics;
+    table.insert(table.end(), {requested(2), requested(3), requested(8), section(2), section(3), section(8), m.sphericity,
+                               m.elongation, m.flatness, m.convexity, m.roundness, m.ra_relative, m.rms_relative,
+                               b.body ? static_cast<double>(b.body->radii.size()) : 0.0});
+  }
+  w.write("/carriers/descriptor_names", descriptor_names);
+  w.write("/carriers/descriptors", table, {static_cast<size_t>(n), descriptor_names.size()});
+  w.attribute("/carriers/descriptors", "rows", std::string("carrier id (the order of /carriers/names)"));
   if (cfg.boolean("output.meshes")) {
     std::filesystem::path dir = cfg.string("output.mesh_dir");
     if (dir.empty()) dir = out_path.parent_path() / (out_path.stem().string() + "_meshes");

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <numbers>
 
 namespace admix::dem::shapes {
@@ -56,6 +57,35 @@ TEST(CarrierBuild, GeneratedCarrierIsReproducible) {
   ASSERT_TRUE(a.spectrum.has_value());
   EXPECT_DOUBLE_EQ(a.spectrum->achievable[2], 0.1);
   EXPECT_LT(a.metrics.sphericity, 1.0);
+}
+
+TEST(CarrierBuild, BestOfSeveralRealisationsIsCloserToTheRequest) {
+  CarrierBuildDef d;
+  d.generation.spectrum.d2 = 0.1;
+  d.generation.spectrum.d3 = 0.05;
+  d.generation.spectrum.d8 = 0.015;
+  d.generation.stream = 5;
+  d.multisphere = false;
+  d.metrics.convexity = false;
+  const CarrierBuild one = build_carrier(d);
+  d.realisations = 12;
+  const CarrierBuild best = build_carrier(d);
+  EXPECT_EQ(one.realisation, 0);
+  EXPECT_EQ(one.stream, 5u);
+  EXPECT_LE(best.realisation_score, one.realisation_score);
+  EXPECT_GE(best.realisation, 0);
+  EXPECT_LT(best.realisation, 12);
+  EXPECT_EQ(best.stream, 5u + (static_cast<std::uint64_t>(best.realisation) << 32));
+  // The score is the kept body's own: recompute it from its reported section descriptors.
+  const auto& m = best.metrics.section_descriptors;
+  const double score = std::pow(std::log(m[2] / 0.1), 2) + std::pow(std::log(m[3] / 0.05), 2) +
+                       std::pow(std::log(m[8] / 0.015), 2);
+  EXPECT_NEAR(score, best.realisation_score, 1e-9);
+  // A sphere has nothing to score: one candidate.
+  CarrierBuildDef sphere;
+  sphere.realisations = 12;
+  sphere.multisphere = false;
+  EXPECT_EQ(build_carrier(sphere).realisation_score, 0.0);
 }
 
 TEST(CarrierBuildErrors, TooLargeMinimumRadius) {
