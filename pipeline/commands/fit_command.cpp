@@ -239,6 +239,18 @@ int run_fit(const FitArgs& args, const CommonOptions& opts) {
                            g.carrier_name, g.speed_m_s, g.n_impacts, g.capture.mean, g.capture.mean_ci.low,
                            g.capture.mean_ci.high, g.capture.gof_p);
   }
+  const auto& m = set.capture_model;
+  if (!m.predictor_names.empty()) {
+    const std::size_t p = m.predictor_names.size();
+    summary += "  capture model: logit(mean) =";
+    for (std::size_t k = 0; k < p; ++k) {
+      summary += fmt::format(" {}{:.4g}(+-{:.2g}){}", k ? "+ " : "", m.mean_coefficients[k],
+                             std::sqrt(m.covariance[k * 2 * p + k]),
+                             m.predictor_names[k] == "intercept" ? "" : " " + m.predictor_names[k]);
+    }
+    summary += fmt::format(", tau^2 = {:.3g}, {} dof\n", m.mean_residual_variance, m.dof);
+  }
+  if (!m.note.empty()) summary += "  regression note: " + m.note + "\n";
   JsonLine json;
   json.add("n_groups", static_cast<std::int64_t>(set.groups.size()))
       .add("family", io::family_key(set.family))

@@ -251,6 +251,26 @@ TEST(FitCommand, BadInputExitsTwoNamingTheGroup) {
   EXPECT_NE(v.err.find("version"), std::string::npos) << v.err;
 }
 
+TEST(FitCommand, ShippedConfigsAreValid) {
+  // configs/fit/*.toml through the command (the defaults with fewer replicates via --set).
+  const Files f = write_inputs();
+  const fs::path configs = fs::path(ADMIX_SOURCE_DIR) / "configs" / "fit";
+  const CliResult d = admix({"fit", f.carrier1.string(), (configs / "default.toml").string(), "--set",
+                             "bootstrap.replicates=49", "--set", "gof.replicates=9", "-o",
+                             scratch("from_default.h5").string(), "-q"});
+  EXPECT_EQ(d.code, 0) << d.err;
+  const CliResult q = admix({"fit", f.carrier1.string(), (configs / "quick.toml").string(), "-o",
+                             scratch("from_quick.h5").string(), "-q"});
+  EXPECT_EQ(q.code, 0) << q.err;
+  const io::H5Reader r(scratch("from_default.h5"));
+  EXPECT_EQ(io::read_kernel_set(r, "kernels").bootstrap_replicates, 49);
+  // A bad value is an input error located in the config.
+  const CliResult bad = admix({"fit", f.carrier1.string(), (configs / "quick.toml").string(), "--set",
+                               "confidence=1.5", "-o", scratch("never_bad.h5").string()});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("confidence"), std::string::npos) << bad.err;
+}
+
 TEST(PlotCommand, WritesOnePngPerGroup) {
   if (std::system("/usr/bin/python3 -c 'import matplotlib, h5py, scipy' > /dev/null 2>&1") != 0) {
     GTEST_SKIP() << "/usr/bin/python3 lacks matplotlib, h5py or scipy";
