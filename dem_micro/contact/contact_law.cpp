@@ -27,9 +27,6 @@
 namespace admix::dem {
 namespace {
 
-// 2 sqrt(5/6): the EDEM / LIGGGHTS damping prefactor.
-const double kDampingPrefactor = 2.0 * std::sqrt(5.0 / 6.0);
-
 bool contact_breaks(const ContactScale& cs, double delta) {
   return cs.delta_C > 0.0 ? delta <= -cs.delta_C : delta < 0.0;
 }
@@ -67,26 +64,19 @@ ContactResult evaluate_contact(const PairMaterial& pm, const ContactScale& cs,
   }
   r.active = true;
 
-  // Normal elastic force.
+  // Normal elastic force (Gamma = 0: Hertz, no JKR solve).
   const double R = cs.R_star;
-  double a = 0.0;
-  double F_ne = 0.0;
-  if (pm.gamma > 0.0) {
-    a = jkr_contact_radius(pm, cs, delta, history.a);
-    F_ne = jkr_force(pm, cs, a);
-  } else if (delta > 0.0) {
-    a = std::sqrt(R * delta);
-    F_ne = (4.0 / 3.0) * pm.E_star * std::sqrt(R) * delta * std::sqrt(delta);
-  }
+  const JkrPoint jp = jkr_point(pm, cs, delta, history.a);
+  const double a = jp.a;
+  const double F_ne = jp.F_ne;
   history.a = a;
   r.a = a;
   r.F_ne = F_ne;
 
-  // Normal dashpot (v_n > 0: separating).
+  // Normal dashpot (v_n > 0: separating); cs.damp_n = 2 sqrt(5/6) beta sqrt(2 E* m*), so
+  // damp_n sqrt(a) = 2 sqrt(5/6) beta sqrt(S_n m*).
   const double v_n = k.v_rel.dot(k.n);
-  if (pm.beta != 0.0) {
-    r.F_nd = kDampingPrefactor * pm.beta * std::sqrt(2.0 * pm.E_star * a * cs.m_star) * v_n;
-  }
+  r.F_nd = cs.damp_n * jp.sqrt_a * v_n;
   Vec3 force_on_j = (F_ne + r.F_nd) * k.n;
 
   const double adhesive_load = std::abs(F_ne + 2.0 * cs.F_C);
@@ -96,10 +86,7 @@ ContactResult evaluate_contact(const PairMaterial& pm, const ContactScale& cs,
     const Vec3 v_t = k.v_rel - v_n * k.n;
     history.xi = rotate_into_tangent_plane(history.xi, k.n) + v_t * dt;
     const double k_t = 8.0 * pm.G_star * a;
-    Vec3 F_td = Vec3::Zero();
-    if (pm.beta != 0.0) {
-      F_td = kDampingPrefactor * pm.beta * std::sqrt(8.0 * pm.G_star * a * cs.m_star) * v_t;
-    }
+    const Vec3 F_td = (cs.damp_t * jp.sqrt_a) * v_t;  // 2 sqrt(5/6) beta sqrt(S_t m*) v_t
     Vec3 F_t = -k_t * history.xi + F_td;
     const double limit = pm.mu_s * adhesive_load;
     const double F_t_norm = F_t.norm();

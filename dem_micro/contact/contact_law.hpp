@@ -61,8 +61,14 @@ struct ContactScale {
   double F_C = 0.0;      // 1.5 pi Gamma R*
   double delta_C = 0.0;  // a0^2 / (2 6^(1/3) R*): the contact breaks at delta <= -delta_C
   double a_min = 0.0;    // contact radius at delta = -delta_C: a0 / 6^(2/3)
+  // Cached for the per-step law (no square roots of material constants in the hot loop):
+  double c_jkr = 0.0;      // sqrt(2 pi Gamma / E*), m^(1/2): delta = a^2 / R* - c_jkr sqrt(a)
+  double s_min = 0.0;      // sqrt(a_min)
+  double damp_n = 0.0;     // 2 sqrt(5/6) beta sqrt(2 E* m*): F_nd = damp_n sqrt(a) v_n
+  double damp_t = 0.0;     // 2 sqrt(5/6) beta sqrt(8 G* m*): F_td = damp_t sqrt(a) v_t
 };
-// Throws std::invalid_argument unless R_star > 0 and m_star > 0 (both finite).
+// Throws std::invalid_argument unless R_star > 0 and m_star > 0 (both finite). The scale is
+// derived from the final pair material: make it again after changing any field of pm.
 ContactScale make_contact_scale(const PairMaterial& pm, double R_star, double m_star);
 
 // Persistent per-contact state (the hysteresis is explicit here, as LAMMPS's touch flag).
@@ -95,6 +101,13 @@ struct ContactResult {
 // (Ferrari) root when a_guess <= 0 or Newton does not converge quickly. For delta <= -delta_C it
 // returns a_min; with Gamma = 0 it is the Hertz radius sqrt(R* max(delta, 0)).
 double jkr_contact_radius(const PairMaterial& pm, const ContactScale& cs, double delta, double a_guess);
+// Contact radius, its square root and the elastic force from one solve (what evaluate_contact uses).
+struct JkrPoint {
+  double a = 0.0;
+  double sqrt_a = 0.0;
+  double F_ne = 0.0;
+};
+JkrPoint jkr_point(const PairMaterial& pm, const ContactScale& cs, double delta, double a_guess);
 // F_ne(a) = 4 E* a^3 / (3 R*) - sqrt(8 pi Gamma E* a^3)
 double jkr_force(const PairMaterial& pm, const ContactScale& cs, double a);
 // delta(a) = a^2 / R* - sqrt(2 pi Gamma a / E*)

@@ -93,7 +93,12 @@ ContactScale make_contact_scale(const PairMaterial& pm, double R_star, double m_
     cs.F_C = 1.5 * pi * pm.gamma * R_star;
     cs.delta_C = cs.a0 * cs.a0 / (2.0 * std::cbrt(6.0) * R_star);
     cs.a_min = cs.a0 / std::cbrt(36.0);
+    cs.c_jkr = std::sqrt(2.0 * pi * pm.gamma / pm.E_star);
+    cs.s_min = std::sqrt(cs.a_min);
   }
+  const double prefactor = 2.0 * std::sqrt(5.0 / 6.0) * pm.beta;
+  cs.damp_n = prefactor * std::sqrt(2.0 * pm.E_star * m_star);
+  cs.damp_t = prefactor * std::sqrt(8.0 * pm.G_star * m_star);
   return cs;
 }
 
