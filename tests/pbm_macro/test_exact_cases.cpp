@@ -39,8 +39,9 @@ TEST(ExactCases, ScissionZerothMomentN1000) {
 }
 
 TEST(ExactCases, ZiffMcGradyLinearZerothMomentExact) {
-  // S = x: dM0/dt = total mass = 1, exact on a geometric grid too.
-  const auto r = solve_mean_field(cases::ziff_mcgrady(1000, 1.0, 1.0), tight());
+  // S = x: dM0/dt = (mass - monomers)/n, grid independent; single primaries cannot break, an
+  // O(1/n^2) deficit (7e-7 relative at n = 1000, 4e-8 at n = 4000).
+  const auto r = solve_mean_field(cases::ziff_mcgrady(4000, 1.0, 1.0), tight());
   EXPECT_LT(rel(cases::sum_moment(r, 1, 0.0, 1.0), cases::ziff_linear_m0(1.0, 1.0)), 1e-6);
 }
 

@@ -25,13 +25,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Run {
+struct PbmRun {
   int code = -1;
   fs::path file;
   std::string case_name;
 };
 
-Run run_config(const std::string& name, const std::vector<std::string>& overrides = {}) {
+PbmRun run_config(const std::string& name, const std::vector<std::string>& overrides = {}) {
   const Command cmd = make_pbm_command();
   const fs::path path = fs::path(ADMIX_SOURCE_DIR) / "configs/verify" / (name + ".toml");
   const config::Config cfg = config::load_config(cmd.schema(), path, overrides);
@@ -40,19 +40,19 @@ Run run_config(const std::string& name, const std::vector<std::string>& override
   opts.quiet = true;
   opts.config_file = path;
   opts.output = fs::path(ADMIX_BINARY_DIR) / ("test_" + name + ".h5");
-  Run r;
+  PbmRun r;
   r.code = cmd.run(cfg, opts);
   r.file = opts.output;
   r.case_name = cfg.string("output.case");
   return r;
 }
 
-double final_of(const Run& r, const std::string& series) {
+double final_of(const PbmRun& r, const std::string& series) {
   const io::H5Reader h(r.file);
   return io::read_pbm_series(h, r.case_name, series).back();
 }
 
-double cluster_moment(const Run& r, double power, double unit) {
+double cluster_moment(const PbmRun& r, double power, double unit) {
   const io::H5Reader h(r.file);
   const auto piv = io::read_pbm_series(h, r.case_name, "cluster_pivots");
   const auto dist = io::read_pbm_series(h, r.case_name, "cluster_distribution");
@@ -65,43 +65,43 @@ double cluster_moment(const Run& r, double power, double unit) {
 double rel(double a, double b) { return std::abs(a - b) / std::abs(b); }
 
 TEST(PbmConfigs, Scission) {
-  const Run r = run_config("pbm_scission");
+  const PbmRun r = run_config("pbm_scission");
   ASSERT_EQ(r.code, 0);
   EXPECT_LT(rel(cluster_moment(r, 0.0, 1.0), 25.652701794314), 1e-6);
-  const Run big = run_config("pbm_scission", {"population.clusters.sizes=[1000]"});
+  const PbmRun big = run_config("pbm_scission", {"population.clusters.sizes=[1000]"});
   ASSERT_EQ(big.code, 1);  // the config's own check still expects the N = 40 value
   EXPECT_LT(rel(cluster_moment(big, 0.0, 1.0), 632.488438269729), 1e-6);
 }
 
 TEST(PbmConfigs, ZiffMcGradyLinear) {
-  const Run r = run_config("pbm_ziff_mcgrady_linear");
+  const PbmRun r = run_config("pbm_ziff_mcgrady_linear");
   ASSERT_EQ(r.code, 0);
-  EXPECT_LT(rel(cluster_moment(r, 0.0, 1000.0), 2.0), 1e-6);
+  EXPECT_LT(rel(cluster_moment(r, 0.0, 4000.0), 2.0), 1e-6);
   // M2 carries the O(1/n) discretisation and the grid's sharing error: a few per cent here.
-  EXPECT_LT(rel(cluster_moment(r, 2.0, 1000.0), 2.0 / std::exp(1.0)), 0.05);
+  EXPECT_LT(rel(cluster_moment(r, 2.0, 4000.0), 2.0 / std::exp(1.0)), 0.05);
 }
 
 TEST(PbmConfigs, ZiffMcGradyQuadratic) {
-  const Run r = run_config("pbm_ziff_mcgrady_quadratic");
+  const PbmRun r = run_config("pbm_ziff_mcgrady_quadratic");
   ASSERT_EQ(r.code, 0);
-  EXPECT_LT(rel(cluster_moment(r, 0.0, 256.0), 1.861527706796), 2e-3);
+  EXPECT_LT(rel(cluster_moment(r, 0.0, 256.0), 1.861527706796), 1e-3);
 }
 
 TEST(PbmConfigs, Redeposition) {
-  const Run r = run_config("pbm_redeposition");
+  const PbmRun r = run_config("pbm_redeposition");
   ASSERT_EQ(r.code, 0);
   EXPECT_LT(rel(final_of(r, "sigma2"), 71.4274076299), 1e-6);
   EXPECT_LT(rel(final_of(r, "mixing_index"), 0.8214314809), 1e-6);
 }
 
 TEST(PbmConfigs, ExchangeFiniteInfiniteAndKmc) {
-  const Run r = run_config("pbm_exchange");
+  const PbmRun r = run_config("pbm_exchange");
   ASSERT_EQ(r.code, 0);
   EXPECT_LT(rel(final_of(r, "variance_attached"), 46.8801316661), 1e-6);
   EXPECT_NEAR(final_of(r, "variance_attached"), 46.8801, 5e-5);
-  const Run inf = run_config("pbm_exchange", {"population.finite_size_correction=false", "population.n_carriers=1e12"});
+  const PbmRun inf = run_config("pbm_exchange", {"population.finite_size_correction=false", "population.n_carriers=1e12"});
   EXPECT_LT(rel(final_of(inf, "variance_attached"), 48.853947109), 1e-6);
-  const Run k = run_config("pbm_exchange", {"kmc.replicates=2000"});
+  const PbmRun k = run_config("pbm_exchange", {"kmc.replicates=2000"});
   ASSERT_EQ(k.code, 0);
   const io::H5Reader h(k.file);
   const auto mean = h.read_doubles("/pbm/exchange/kmc/variance_attached/mean");
@@ -111,7 +111,7 @@ TEST(PbmConfigs, ExchangeFiniteInfiniteAndKmc) {
 }
 
 TEST(PbmConfigs, FullCapture) {
-  const Run r = run_config("pbm_full_capture");
+  const PbmRun r = run_config("pbm_full_capture");
   ASSERT_EQ(r.code, 0);
   EXPECT_LT(rel(final_of(r, "mean_load"), 25.28482235), 1e-6);
   EXPECT_LT(rel(final_of(r, "variance_attached"), 505.69644706), 1e-6);
@@ -121,7 +121,7 @@ TEST(PbmConfigs, FullCapture) {
 }
 
 TEST(PbmConfigs, BetaBinomial) {
-  const Run r = run_config("pbm_betabinomial");
+  const PbmRun r = run_config("pbm_betabinomial");
   ASSERT_EQ(r.code, 0);
   EXPECT_LT(rel(final_of(r, "mean_load"), 30.0), 1e-6);
   EXPECT_LT(rel(final_of(r, "variance_attached"), 765.0), 1e-6);
@@ -144,7 +144,7 @@ TEST(PbmConfigs, BadInputIsLocated) {
     ASSERT_FALSE(e.diagnostics().empty());
     EXPECT_EQ(e.diagnostics().front().key, "population.carriers.lactose.initial_probability");
     EXPECT_NE(e.diagnostics().front().message.find("sum to 0.9"), std::string::npos);
-    EXPECT_GT(e.diagnostics().front().line, 0);
+    EXPECT_FALSE(e.diagnostics().front().file.empty());  // "--set" here: the value came from an override
   }
   // A cluster grid below the agglomerate size.
   try {
