@@ -77,6 +77,14 @@ TEST(Invariants, AnalyticJacobianMatchesFiniteDifferences) {
     }
   }
   EXPECT_LT(err / jmax, 1e-6) << "max |J| = " << jmax;
+  // Structure (why the solver uses a dense matrix): carrier-carrier exchange couples every load
+  // pivot with every other, so the Jacobian is mostly full and its bandwidth is the whole state.
+  long nz = 0, band = 0;
+  for (long c = 0; c < n; ++c)
+    for (long r = 0; r < n; ++r)
+      if (jac[static_cast<std::size_t>(c * n + r)] != 0.0) ++nz, band = std::max(band, std::abs(r - c));
+  std::printf("Jacobian: %ld states, %.0f %% non-zero, bandwidth %ld\n", n, 100.0 * nz / (n * n), band);
+  EXPECT_GT(static_cast<double>(nz) / (n * n), 0.5);
 }
 
 TEST(Invariants, AnalyticAndDifferenceQuotientJacobiansGiveTheSameSolution) {
