@@ -4,7 +4,8 @@
 // impact-speed distribution, grids and solver options; integrates the mean-field model with
 // CVODE; optionally runs N kinetic Monte Carlo replicates; writes /pbm/<case> (pbm_output.hpp)
 // with provenance, and prints final_mixing_index, final_sac, final_free_fraction, sigma2_final,
-// mass_drift, rhs_evaluations and wall_s with --json. An optional [check] table compares final
+// mass_drift, rhs_evaluations and wall_s with --json. Kernels come from [[kernels.groups]] or from
+// a kernels_fit result (kernels.file). An optional [check] table compares final
 // values with expected ones (the verification configs in configs/verify/pbm_*.toml); a failed
 // check exits with code 1. Rates are frequencies (Hz) and times seconds; the model runs in
 // reference times tau = f_ref t.
@@ -12,6 +13,7 @@
 
 #include "pbm_macro/pbm.hpp"
 #include "pipeline/io/h5.hpp"
+#include "pipeline/io/kernel_io.hpp"
 #include "pipeline/io/pbm_output.hpp"
 #include "pipeline/io/provenance.hpp"
 
@@ -20,6 +22,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -88,6 +91,10 @@ Schema pbm_schema() {
             .choices = {"kernel_set", "binary_uniform"},
             .doc = "free mass: largest fragment + secondary pieces, or two uniform pieces (b = 2/y)"});
   s.add(integer("kernels.largest_fragment_points", 8, 1.0, "equal-probability classes of a continuous largest fraction"));
+  s.add(Key{.path = "kernels.file", .type = Type::String, .optional = true,
+            .doc = "kernel set from a kernels_fit result (HDF5, /kernels/<set>); takes precedence over kernels.groups"});
+  s.add(Key{.path = "kernels.set", .type = Type::String, .optional = true,
+            .doc = "name of the set in kernels.file (default: the only one)"});
   s.add(integer("kernels.groups.[].carrier_id", 0, 0.0, "carrier type id"));
   s.add(real("kernels.groups.[].speed", "m/s", 0.0, 0.0, "impact speed of this group"));
   s.add(integer("kernels.groups.[].n_primaries", 0, 0.0, "agglomerate size N_0 the group was measured with"));
@@ -142,6 +149,28 @@ records::BoundedFamily family(const std::string& s) {
   if (s == "beta") return records::BoundedFamily::Beta;
   if (s == "beta_binomial") return records::BoundedFamily::BetaBinomial;
   return records::BoundedFamily::ZeroOneInflatedBeta;
+}
+
+// A fitted kernel set (DESIGN.md §7) from kernels.file; relative paths are tried as given, then
+// beside the config file.
+records::KernelSet read_kernels_file(const config::Config& c) {
+  std::filesystem::path file = c.string("kernels.file");
+  if (file.is_relative() && !std::filesystem::exists(file))
+    file = std::filesystem::path(c.source_path()).parent_path() / file;
+  if (!std::filesystem::exists(file))
+    throw config::InputError(c.error("kernels.file", "no such file: " + file.string()));
+  const io::H5Reader r(file);
+  const auto names = io::kernel_set_names(r);
+  std::string name;
+  if (c.has("kernels.set")) {
+    name = c.string("kernels.set");
+  } else if (names.size() == 1) {
+    name = names.front();
+  } else {
+    throw config::InputError(c.error("kernels.file", fmt::format("{} holds {} kernel sets; choose one with kernels.set",
+                                                                 file.string(), names.size())));
+  }
+  return io::read_kernel_set(r, name);
 }
 
 pbm::Problem read_problem(const config::Config& c) {
@@ -203,6 +232,7 @@ pbm::Problem read_problem(const config::Config& c) {
     ks.push_back(k);
   }
   p.kernels.set = pbm::make_kernel_set(ks, c.source_path());
+  if (c.has("kernels.file")) p.kernels.set = read_kernels_file(c);
   p.speeds.bin_edges_m_s = c.reals("speeds.bin_edges");
   p.speeds.probability = c.reals("speeds.probability");
   for (const std::string g : {"clusters", "carriers"}) {

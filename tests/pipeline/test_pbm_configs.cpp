@@ -13,7 +13,9 @@
 
 #include "pipeline/commands/command.hpp"
 #include "pipeline/config/config.hpp"
+#include "pbm_macro/pbm.hpp"
 #include "pipeline/io/h5.hpp"
+#include "pipeline/io/kernel_io.hpp"
 #include "pipeline/io/pbm_output.hpp"
 
 namespace admix::pipeline {
@@ -118,6 +120,29 @@ TEST(PbmConfigs, FullCapture) {
   const io::H5Reader h(r.file);
   EXPECT_LT(h.attribute_double("/pbm/full_capture", "mass_drift"), 1e-12);
   EXPECT_GT(h.attribute_int("/pbm/full_capture/solver", "rhs_evaluations"), 0);
+}
+
+TEST(PbmConfigs, KernelsFromAFittedKernelFile) {
+  // The same full-capture kernel written as a kernels_fit result and read back by `admix pbm`.
+  pbm::ParametricKernel k;
+  k.capture_family = records::BoundedFamily::ZeroOneInflatedBeta;
+  k.capture_p1 = 1.0;
+  k.n_primaries = 20;
+  const fs::path file = fs::path(ADMIX_BINARY_DIR) / "test_pbm_kernels.h5";
+  {
+    io::H5Writer w(file);
+    io::write_kernel_set(w, pbm::make_kernel_set({k}, "full_capture"));
+    w.commit();
+  }
+  const PbmRun r = run_config("pbm_full_capture", {"kernels.file=\"" + file.string() + "\""});
+  ASSERT_EQ(r.code, 0);
+  EXPECT_LT(rel(final_of(r, "variance_attached"), 505.69644706), 1e-6);
+  try {
+    run_config("pbm_full_capture", {"kernels.file=\"" + file.string() + "\"", "kernels.set=\"none\""});
+    ADD_FAILURE() << "no error for a missing set";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("none"), std::string::npos) << e.what();
+  }
 }
 
 TEST(PbmConfigs, BetaBinomial) {
