@@ -43,6 +43,9 @@ struct Command {
   // (e.g. `admix fit A.h5 B.h5`). When set and `schema` is null, `run_without_config` is called.
   std::function<void(CLI::App&)> extra_options;
   std::function<int(const CommonOptions&)> run_without_config;
+  // Optional: the schema of a config such a command may also take (e.g. `admix fit IMPACTS.h5
+  // [CONFIG]`), so that `admix config check` and `admix config schema` know it.
+  std::function<config::Schema()> optional_schema;
 };
 
 // The one-line JSON object of --json: flat keys, numbers/strings/bools/number arrays.

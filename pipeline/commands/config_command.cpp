@@ -26,11 +26,12 @@ int check(const ConfigArgs& a, const CommonOptions& opts) {
     try {
       const std::string job = config::read_job(f);
       const Command* cmd = find_command(job);
-      if (!cmd || !cmd->schema) {
+      const auto& schema_of = cmd ? (cmd->schema ? cmd->schema : cmd->optional_schema) : nullptr;
+      if (!schema_of) {
         all.push_back({f, 0, 0, "job", fmt::format("no subcommand runs job '{}'", job)});
         continue;
       }
-      const config::Config cfg = config::load_config(cmd->schema(), f, opts.overrides);
+      const config::Config cfg = config::load_config(schema_of(), f, opts.overrides);
       if (a.resolved) std::cout << "# " << f << " (resolved, SI)\n" << cfg.resolved_toml();
       else if (!opts.quiet) std::cout << f << ": ok (job " << job << ")\n";
     } catch (const config::InputError& e) {
@@ -44,8 +45,9 @@ int check(const ConfigArgs& a, const CommonOptions& opts) {
 int schema(const ConfigArgs& a) {
   bool any = false;
   for (const auto& cmd : all_commands()) {
-    if (!cmd.schema || (!a.schema_job.empty() && cmd.name != a.schema_job)) continue;
-    std::cout << cmd.schema().describe() << "\n";
+    const auto& schema_of = cmd.schema ? cmd.schema : cmd.optional_schema;
+    if (!schema_of || (!a.schema_job.empty() && cmd.name != a.schema_job)) continue;
+    std::cout << schema_of().describe() << "\n";
     any = true;
   }
   if (!any) throw config::InputError(config::Diagnostic{"admix config schema", 0, 0, "", fmt::format("no job named '{}'", a.schema_job)});

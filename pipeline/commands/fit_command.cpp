@@ -277,6 +277,7 @@ Command make_fit_command() {
         ->check(CLI::ExistingFile);
   };
   c.run_without_config = [args](const CommonOptions& opts) { return run_fit(*args, opts); };
+  c.optional_schema = fit_schema;
   return c;
 }
 
