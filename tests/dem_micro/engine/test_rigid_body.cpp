@@ -9,6 +9,7 @@
 //   * a one-sphere body moves like a velocity-Verlet sphere (bit for bit in translation);
 //   * two bodies coupled by a central spring between sub-spheres conserve total linear momentum and
 //     angular momentum about the origin to round-off;
+//   * an off-centre elastic hit of a dumbbell by a sphere conserves P, J and (to O(dt^2)) energy;
 //   * sub-sphere velocities v + w × r are the time derivative of the sub-sphere centres.
 #include "dem_micro/engine/rigid_body.hpp"
 
@@ -309,6 +310,71 @@ TEST(RigidBody, SpringExchangeConservesLinearAndAngularMomentum) {
   // Round-off: at most ~1e-16 relative per step, accumulated over 2e4 steps.
   EXPECT_LT(max_p, 1e-12 * p_scale);
   EXPECT_LT(max_j, 1e-12 * j_scale);
+}
+
+TEST(RigidBody, DumbbellImpactConservesMomentumAndEnergy) {
+  // A dumbbell (two sub-spheres R = 0.5 at +-0.6 along its axis 1) is struck off-centre by a
+  // sphere; elastic Hertz-like repulsion k delta^1.5 between each sub-sphere and the sphere, applied
+  // at the contact point on both bodies. Momentum and angular momentum about the origin are exact
+  // to round-off; the energy after separation equals the energy before to O(dt^2); the dumbbell
+  // leaves spinning.
+  constexpr double r_sub = 0.5, r_ball = 0.5, k = 1e4, dt = 1e-4;
+  constexpr int steps = 20000;
+  RigidBodyState bell = make_rigid_body(2.0, Vec3(0.2, 1.0, 1.0), Vec3::Zero(),
+                                        Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Vec3::UnitZ())), Vec3::Zero(),
+                                        Vec3::Zero());
+  RigidBodyState ball = make_sphere_body(1.0, r_ball, Vec3(0.5, 1.4, 0.1), Vec3(0.0, -1.0, 0.0), Vec3::Zero());
+  const std::vector<Vec3> offsets{Vec3(0.6, 0.0, 0.0), Vec3(-0.6, 0.0, 0.0)};
+  const std::vector<Vec3> ball_offset{Vec3::Zero()};
+  std::vector<Vec3> c(2), cv(2), b(1), bv(1);
+  int touching = 0;
+  auto wrenches = [&](BodyWrench& wd, BodyWrench& wb) {
+    wd = BodyWrench{};
+    wb = BodyWrench{};
+    sub_sphere_kinematics(bell, offsets, c, cv);
+    sub_sphere_kinematics(ball, ball_offset, b, bv);
+    for (int i = 0; i < 2; ++i) {
+      const Vec3 d = b[0] - c[i];
+      const double dist = d.norm();
+      const double delta = r_sub + r_ball - dist;
+      if (delta <= 0.0) continue;
+      ++touching;
+      const Vec3 n = d / dist;
+      const Vec3 f = (k * delta * std::sqrt(delta)) * n;  // on the ball, away from the sub-sphere
+      const Vec3 point = c[i] + (r_sub - 0.5 * delta) * n;
+      add_sub_sphere_wrench(wb, ball, point, f, Vec3::Zero());
+      add_sub_sphere_wrench(wd, bell, point, -f, Vec3::Zero());
+    }
+  };
+  auto total_p = [&] { return Vec3(bell.mass * bell.velocity + ball.mass * ball.velocity); };
+  auto total_j = [&] { return Vec3(angular_momentum_about_origin(bell) + angular_momentum_about_origin(ball)); };
+  const Vec3 p0 = total_p();
+  const Vec3 j0 = total_j();
+  const double e0 = kinetic_energy(bell) + kinetic_energy(ball);
+  BodyWrench wd, wb;
+  wrenches(wd, wb);
+  for (int n = 0; n < steps; ++n) {
+    first_half(bell, wd.force, wd.torque, dt);
+    first_half(ball, wb.force, wb.torque, dt);
+    wrenches(wd, wb);
+    second_half(bell, wd.force, wd.torque, dt);
+    second_half(ball, wb.force, wb.torque, dt);
+  }
+  const int touching_end = touching;
+  wrenches(wd, wb);
+  const double e1 = kinetic_energy(bell) + kinetic_energy(ball);
+  std::printf("dumbbell impact: %d contact steps, |dP| = %.3e, |dJ| = %.3e, dE/E = %.3e, spin energy share %.3f\n",
+              touching_end, (total_p() - p0).norm(), (total_j() - j0).norm(), (e1 - e0) / e0,
+              rotational_kinetic_energy(bell) / e0);
+  EXPECT_GT(touching_end, 100);              // the impact was resolved over many steps
+  EXPECT_EQ(touching, touching_end);         // and is over at the end
+  // Round-off over 2e4 steps (~1e-16 relative per step) of the momenta the two bodies carry.
+  const double p_scale = bell.mass * bell.velocity.norm() + ball.mass * ball.velocity.norm();
+  const double j_scale = angular_momentum_about_origin(bell).norm() + angular_momentum_about_origin(ball).norm();
+  EXPECT_LT((total_p() - p0).norm(), 1e-12 * p_scale);
+  EXPECT_LT((total_j() - j0).norm(), 1e-12 * j_scale);
+  EXPECT_LT(std::abs(e1 - e0) / e0, 1e-5);
+  EXPECT_GT(rotational_kinetic_energy(bell), 0.01 * e0);  // the off-centre hit spun the dumbbell up
 }
 
 TEST(RigidBody, SubSphereVelocityIsDerivativeOfCentre) {
