@@ -28,6 +28,11 @@ struct PairWrench {
   double a = 0.0;
 };
 
+// Scalar cross product: for 3-vectors this is shorter than Eigen's SSE shuffles.
+inline Vec3 cross3(const Vec3& a, const Vec3& b) {
+  return Vec3(a.y() * b.z() - a.z() * b.y(), a.z() * b.x() - a.x() * b.z(), a.x() * b.y() - a.y() * b.x());
+}
+
 // Returns false when the pair is apart and not attached (no force, history untouched).
 [[gnu::always_inline]] inline bool pair_wrench(const Vec3& xi, const Vec3& xj, const Vec3& vi, const Vec3& vj, const Vec3& wi,
                         const Vec3& wj, double ri, double rj, const PairMaterial& pm, const ContactScale& cs,
@@ -44,7 +49,8 @@ struct PairWrench {
   ContactKinematics k;
   k.delta = delta;
   k.n = n;
-  k.v_rel = (vj - lj * wj.cross(n)) - (vi + li * wi.cross(n));
+  // v_rel = (v_j + w_j x r_j) - (v_i + w_i x r_i) with r_i = l_i n, r_j = -l_j n.
+  k.v_rel = (vj - vi) - cross3(lj * wj + li * wi, n);
   k.omega_rel = wi - wj;
   const ContactResult res = evaluate_contact(pm, cs, k, dt, h);
   out.delta = delta;
@@ -55,7 +61,7 @@ struct PairWrench {
     out.tj.setZero();
     return true;
   }
-  const Vec3 nxf = n.cross(res.force_on_i);
+  const Vec3 nxf = cross3(n, res.force_on_i);
   out.f = res.force_on_i;
   out.ti = li * nxf + res.rolling_torque_on_i;
   out.tj = lj * nxf - res.rolling_torque_on_i;
