@@ -161,6 +161,14 @@ void sub_sphere_kinematics(const RigidBodyState& s, std::span<const Vec3> body_o
   }
 }
 
+Eigen::Isometry3d mesh_to_space(const RigidBodyState& s, const Vec3& mesh_centre_of_mass,
+                                const Eigen::Quaterniond& body_to_mesh) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = (s.orientation * body_to_mesh.conjugate()).toRotationMatrix();
+  t.translation() = s.position - t.linear() * mesh_centre_of_mass;
+  return t;
+}
+
 void add_sub_sphere_wrench(BodyWrench& w, const RigidBodyState& s, const Vec3& point, const Vec3& force,
                            const Vec3& couple) {
   w.force += force;

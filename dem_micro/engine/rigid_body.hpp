@@ -74,6 +74,12 @@ void second_half(RigidBodyState& s, const Vec3& force, const Vec3& torque, doubl
 void sub_sphere_kinematics(const RigidBodyState& s, std::span<const Vec3> body_offsets, std::span<Vec3> centres,
                            std::span<Vec3> velocities);
 
+// The rigid map from the template's mesh frame to space, for drawing or writing the carrier mesh:
+// a mesh-frame point p goes to x + q q_t^-1 (p - c), with c = MultisphereTemplate::centre_of_mass
+// (mesh frame) and q_t = MultisphereTemplate::orientation (body -> mesh).
+Eigen::Isometry3d mesh_to_space(const RigidBodyState& s, const Vec3& mesh_centre_of_mass,
+                                const Eigen::Quaterniond& body_to_mesh);
+
 // Reduce one sub-sphere's contact wrench onto the body: force f acting at space point p (the
 // contact point, or the sub-sphere centre c) plus a pure couple t (e.g. a rolling torque, or the
 // torque about c that a sphere contact law returns when p = c): F += f, tau += (p - x) × f + t.

@@ -10,7 +10,8 @@
 //   * two bodies coupled by a central spring between sub-spheres conserve total linear momentum and
 //     angular momentum about the origin to round-off;
 //   * an off-centre elastic hit of a dumbbell by a sphere conserves P, J and (to O(dt^2)) energy;
-//   * sub-sphere velocities v + w × r are the time derivative of the sub-sphere centres.
+//   * sub-sphere velocities v + w × r are the time derivative of the sub-sphere centres;
+//   * the template's mesh frame maps onto the sub-sphere centres (for drawing the carrier).
 #include "dem_micro/engine/rigid_body.hpp"
 
 #include <gtest/gtest.h>
@@ -397,6 +398,23 @@ TEST(RigidBody, SubSphereVelocityIsDerivativeOfCentre) {
   }
   std::vector<Vec3> wrong(2);
   EXPECT_THROW(sub_sphere_kinematics(s, offsets, wrong, v0), std::invalid_argument);
+}
+
+TEST(RigidBody, MeshFrameMapsOntoSubSphereCentres) {
+  // A template whose body frame sits at c in the mesh frame, turned by q_t: the mesh-frame point
+  // c + q_t r of a sub-sphere offset r lands on that sub-sphere's space-frame centre.
+  const Vec3 com(0.3, -0.2, 0.7);
+  const Eigen::Quaterniond q_t(Eigen::AngleAxisd(1.3, Vec3(0.2, 0.9, -0.4).normalized()));
+  RigidBodyState s = top_near_axis(0);
+  s.position = Vec3(2.0, -1.0, 0.5);
+  const std::vector<Vec3> offsets{Vec3(0.5, 0.1, 0.0), Vec3(-0.2, 0.3, 0.4)};
+  std::vector<Vec3> c(2), v(2);
+  sub_sphere_kinematics(s, offsets, c, v);
+  const Eigen::Isometry3d t = mesh_to_space(s, com, q_t);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_LT((t * (com + q_t * offsets[i]) - c[i]).norm(), 1e-14) << "sub-sphere " << i;
+  }
+  EXPECT_LT((t * com - s.position).norm(), 1e-15);
 }
 
 TEST(RigidBody, RejectsNonPhysicalState) {
