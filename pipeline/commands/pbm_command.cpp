@@ -23,6 +23,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -33,7 +34,6 @@ using config::Key;
 using config::Schema;
 using config::Type;
 
-int g_kmc_replicates = -1;  // --kmc N (overrides kmc.replicates when given)
 
 const std::vector<std::string> kFamilies = {"beta", "beta_binomial", "zero_one_inflated_beta"};
 const std::vector<std::string> kChecks = {"cluster_m0", "cluster_m2", "mean_load", "second_moment",
@@ -280,7 +280,7 @@ double final_value(const std::string& q, const pbm::MeanFieldResult& r, double u
   return s.free_fraction;
 }
 
-int run_pbm(const config::Config& cfg, const CommonOptions& opts) {
+int run_pbm(const config::Config& cfg, const CommonOptions& opts, int kmc_override) {
   const auto t0 = std::chrono::steady_clock::now();
   pbm::Problem problem;
   pbm::SolverOptions so;
@@ -294,7 +294,7 @@ int run_pbm(const config::Config& cfg, const CommonOptions& opts) {
   if (quantities.size() != expected.size())
     throw config::InputError(cfg.error("check.expected", fmt::format("{} expected values for {} quantities",
                                                                      expected.size(), quantities.size())));
-  const int replicates = g_kmc_replicates >= 0 ? g_kmc_replicates : static_cast<int>(cfg.integer("kmc.replicates"));
+  const int replicates = kmc_override >= 0 ? kmc_override : static_cast<int>(cfg.integer("kmc.replicates"));
   pbm::MeanFieldResult result;
   pbm::KmcResult kmc;
   try {
@@ -379,10 +379,11 @@ Command make_pbm_command() {
   Command c;
   c.name = "pbm";
   c.help = "population balance of the coating (mean-field CVODE model, optional kinetic Monte Carlo twin)";
+  auto kmc = std::make_shared<int>(-1);  // --kmc N; -1: use kmc.replicates
   c.schema = pbm_schema;
-  c.run = run_pbm;
-  c.extra_options = [](CLI::App& app) {
-    app.add_option("--kmc", g_kmc_replicates, "also run N kinetic Monte Carlo replicates (overrides kmc.replicates)")
+  c.run = [kmc](const config::Config& cfg, const CommonOptions& opts) { return run_pbm(cfg, opts, *kmc); };
+  c.extra_options = [kmc](CLI::App& app) {
+    app.add_option("--kmc", *kmc, "also run N kinetic Monte Carlo replicates (overrides kmc.replicates)")
         ->check(CLI::NonNegativeNumber);
   };
   return c;
