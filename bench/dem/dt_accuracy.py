@@ -11,7 +11,7 @@
 #     microsecond of the impact phase of the 478-primary anchor scene (configs/bench/impact_478.toml,
 #     one thread, 100 us simulated at each dt), from its particle-steps per CPU second (per wall
 #     second where admix does not report CPU time), with its damage and capture ratios.
-# Prints a Markdown table (bench/dem/DT_RESULTS.md holds a measured one).
+# Prints a Markdown table (BENCHMARKS.md, time step section holds a measured one).
 # Usage: /usr/bin/python3 bench/dem/dt_accuracy.py [path/to/admix] [--no-anchor]
 import json
 import os

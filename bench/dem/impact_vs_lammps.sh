@@ -14,7 +14,7 @@
 # Usage: bench/dem/impact_vs_lammps.sh [478|3912 ...]     (default: both)
 # Environment: BUILD_DIR (default build-bench), OUT_DIR (default /tmp/admix_impact_bench),
 #              LAMMPS_BOUND (m: shrink-wrapped box, the default; f: fixed box wide enough for the
-#              whole run, very slow in this LAMMPS version, see bench/dem/IMPACT_RESULTS.md),
+#              whole run, very slow in this LAMMPS version, see BENCHMARKS.md),
 #              LAMMPS_NEIGH (bin, the default and the faster here; multi: per-type bins).
 # Throughput is given per wall second (as LAMMPS's loop time) and per CPU second of the impact
 # phase (LAMMPS: its "% CPU use" times the loop time; admix: the thread's CPU clock), since on a

@@ -2,7 +2,7 @@
 // Kernel-fitting benchmark (issue 5 §3): fit time against sample size and bootstrap count, and
 // the width of the 95 % BCa intervals against the number of impact directions (30, 100, 300).
 // Synthetic capture counts: beta-binomial, N_0 = 500 primaries, a = 2, b = 5 (mean 0.286).
-// Prints Markdown tables (bench/kernels/RESULTS.md). Usage: fit_cost [seed] [width_replicates].
+// Prints Markdown tables (BENCHMARKS.md). Usage: fit_cost [seed] [width_replicates].
 #include "kernels_fit/fit.hpp"
 #include "kernels_fit/random.hpp"
 

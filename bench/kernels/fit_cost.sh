@@ -1,7 +1,7 @@
 #!/bin/sh
 # SPDX-License-Identifier: MIT
 # Builds and runs the kernel-fitting benchmark (bench/kernels/fit_cost.cpp); prints Markdown
-# tables (see RESULTS.md). Usage: bench/kernels/fit_cost.sh [build_dir] [seed] [width_replicates]
+# tables (see BENCHMARKS.md). Usage: bench/kernels/fit_cost.sh [build_dir] [seed] [width_replicates]
 # (build_dir: a Release build where admix_kernels_fit is built). Threads: OMP_NUM_THREADS.
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)

@@ -1,7 +1,7 @@
 #!/bin/sh
 # SPDX-License-Identifier: MIT
 # Builds and runs the carrier shape-cost benchmark (bench/shapes/shape_cost.cpp): the 8 factorial
-# carriers at three resolutions, one thread; prints a Markdown table (see RESULTS.md).
+# carriers at three resolutions, one thread; prints a Markdown table (see BENCHMARKS.md).
 # Usage: bench/shapes/shape_cost.sh [build_dir] [seed]   (build_dir: Release, admix_dem_shapes built)
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)

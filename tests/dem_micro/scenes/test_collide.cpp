@@ -5,7 +5,7 @@
 // F_C = 1.5 pi Gamma R* with separation at -delta_C (Johnson, Kendall & Roberts 1971), and the
 // sticking velocity from bisection against the energy balance of the analytic JKR curves
 // (quadrature here). The time step is a small fraction of the Rayleigh time where the figure
-// is a convergence check of the physics (bench/dem/DT_RESULTS.md gives the errors at larger dt).
+// is a convergence check of the physics (BENCHMARKS.md, time step section gives the errors at larger dt).
 #include <gtest/gtest.h>
 
 #include <cmath>
