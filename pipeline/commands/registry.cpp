@@ -32,6 +32,7 @@ std::vector<Command> all_commands() {
       make_carriers_command(),
       make_collide_command(),
       make_config_command(),
+      make_dispersion_command(),
       make_export_vtk_command(),
       make_fit_command(),
       make_impact_command(),

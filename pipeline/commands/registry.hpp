@@ -12,6 +12,7 @@ namespace admix::pipeline {
 // One declaration per subcommand (keep alphabetical).
 Command make_carriers_command();
 Command make_config_command();
+Command make_dispersion_command();
 Command make_export_vtk_command();
 
 // Every subcommand, in the order `admix --help` shows them.
