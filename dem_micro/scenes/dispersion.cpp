@@ -267,7 +267,8 @@ DispersionResult run_dispersion(const DispersionDef& def, const DispersionProgre
     std::ostringstream os;
     os << "dispersion: the adhesive unit was not built within build_max_steps = " << def.build_max_steps << " ("
        << count_attached(a) << " of " << n << " drug attached, kinetic energy " << drug_kinetic_energy(world)
-       << " J, limit " << unit.ke_limit_J << " J); raise build_max_steps or pull_fraction";
+       << " J, limit " << unit.ke_limit_J << " J); raise build_max_steps or pull_fraction, or give the drug a "
+       << "rolling friction (without it, drug rolling or spinning on the carrier keeps its kinetic energy)";
     throw std::runtime_error(os.str());
   }
   for (int k = 0; k < n; ++k) world.set_external_force(k, V3::Zero());

@@ -63,7 +63,8 @@ Schema dispersion_schema() {
   integer("dispersion.stable_checks", d.stable_checks, 1.0,
           "checks after the rebound with the same attached drug that end a run");
   integer("dispersion.impact_max_steps", d.impact_max_steps, 1.0, "cap of steps per run");
-  integer("dispersion.polar_bins", d.polar_bins, 1.0, "spherical histograms: polar bins (angle from the impact direction)");
+  integer("dispersion.polar_bins", d.polar_bins, 1.0,
+          "spherical histograms: polar bins (angle from the impact direction)");
   integer("dispersion.azimuth_bins", d.azimuth_bins, 1.0, "spherical histograms: azimuth bins");
   s.add(Key{.path = "dispersion.dt", .type = Type::Real, .unit = "s", .optional = true, .min = 0.0,
             .min_exclusive = true, .doc = "time step (default: dt_fraction of the Rayleigh time)"});
@@ -114,7 +115,8 @@ dem::DispersionDef read_def(const config::Config& c) {
   d.wall_material.sliding_friction = c.real("wall.sliding_friction");
   d.wall_work_of_adhesion = c.real("wall.work_of_adhesion");
   if (!(d.crush_fraction < 0.5))
-    throw config::InputError({c.error("dispersion.crush_fraction", "must be below 0.5 (the engine's runaway-overlap limit)")});
+    throw config::InputError(
+        {c.error("dispersion.crush_fraction", "must be below 0.5 (the engine's runaway-overlap limit)")});
   const double gamma_cd = d.gamma_carrier_drug ? *d.gamma_carrier_drug
                                                : std::sqrt(d.carrier.work_of_adhesion * d.drug.work_of_adhesion);
   if (!(gamma_cd > 0.0))
@@ -192,7 +194,8 @@ int run_dispersion_command(const config::Config& cfg, const CommonOptions& opts)
   write_metrics(w, u + "/before", r.unit.metrics, def);
 
   std::vector<double> ratios, etas;
-  std::string table = "  speed m/s  eta         dispersion  attached  crushed  contacts 0/1/2/3+  steps   rebound m/s\n";
+  std::string table =
+      "  speed m/s  eta         dispersion  attached  crushed  contacts 0/1/2/3+  steps   rebound m/s\n";
   for (std::size_t k = 0; k < r.runs.size(); ++k) {
     const dem::DispersionRun& run = r.runs[k];
     const std::string name = fmt::format("{:.6g}", run.speed_m_s);
@@ -240,7 +243,8 @@ int run_dispersion_command(const config::Config& cfg, const CommonOptions& opts)
   const auto& cp = r.unit.metrics.contact_points;
   const std::string summary = fmt::format(
       "adhesive unit: {} drug on a {:.4g} m carrier, built in {} steps (kinetic energy {:.3g} J < {:.3g} J), "
-      "contacts carrier-drug {} drug-drug {}, contact points 0/1/2/3+ {}/{}/{}/{}, adhesion energy {:.4g} J\n{}wrote {}",
+      "contacts carrier-drug {} drug-drug {}, contact points 0/1/2/3+ {}/{}/{}/{}, adhesion energy {:.4g} J\n"
+      "{}wrote {}",
       def.n_drug, def.carrier.radius, r.unit.steps, r.unit.kinetic_energy_J, r.unit.ke_limit_J,
       r.unit.metrics.carrier_drug_contacts, r.unit.metrics.drug_drug_contacts, cp[0], cp[1], cp[2], cp[3],
       r.unit.adhesion.total_J, table, out_path.string());
