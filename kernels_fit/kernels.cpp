@@ -6,6 +6,7 @@
 
 #include "kernels_fit/bootstrap.hpp"
 #include "kernels_fit/fragments.hpp"
+#include "kernels_fit/profile.hpp"
 #include "kernels_fit/random.hpp"
 #include "kernels_fit/selection.hpp"
 
@@ -239,6 +240,19 @@ records::BoundedFit finish_fit(const Sample& s, const FamilyComparison& comparis
   const BootstrapResult r = bca_bootstrap(static_cast<int>(s.x.size()), 8, stat, b);
   out.alpha_ci = r.intervals[0];
   out.beta_ci = r.intervals[1];
+  // Shapes: profile-likelihood intervals (profile.hpp explains why not BCa); BCa stays where the
+  // profile cannot be solved, and the record says which one each shape got.
+  const int shape_index = family == BoundedFamily::ZeroOneInflatedBeta ? 2 : 0;
+  const int np = static_cast<int>(ff.covariance.rows());
+  for (int which = 0; which < 2; ++which) {
+    const int i = shape_index + which;
+    const double value = which == 0 ? ff.params.a : ff.params.b;
+    const double se_log = i < np && ff.covariance(i, i) > 0.0 ? std::sqrt(ff.covariance(i, i)) / value : 0.5;
+    const ProfileInterval pi = profile_shape_interval(ff.params, s, which, options.confidence, se_log);
+    if (!pi.ok) continue;
+    (which == 0 ? out.alpha_ci : out.beta_ci) = pi.interval;
+    (which == 0 ? out.alpha_ci_method : out.beta_ci_method) = records::IntervalMethod::ProfileLikelihood;
+  }
   out.mean_ci = r.intervals[2];
   out.variance_ci = r.intervals[3];
   out.p0_ci = r.intervals[6];

@@ -22,6 +22,12 @@ struct Interval {
   double high = 0.0;
 };
 
+// How an interval was computed.
+enum class IntervalMethod {
+  Bca,               // bias-corrected and accelerated bootstrap (Efron 1987)
+  ProfileLikelihood  // inversion of the likelihood-ratio statistic, chi2_1 calibration
+};
+
 // A fitted bounded distribution with its uncertainty.
 struct BoundedFit {
   BoundedFamily family = BoundedFamily::Beta;
@@ -32,7 +38,7 @@ struct BoundedFit {
   int n_trials = 0;     // BetaBinomial only: primaries per agglomerate N_0
   double mean = 0.0;    // of the fraction
   double variance = 0.0;
-  Interval alpha_ci, beta_ci, mean_ci, variance_ci;  // bootstrap (BCa) intervals
+  Interval alpha_ci, beta_ci, mean_ci, variance_ci;  // intervals; methods below (mean, variance: BCa)
   double confidence = 0.95;
   std::vector<double> covariance;  // row-major, over the family's free parameters
   double log_likelihood = 0.0;
@@ -60,6 +66,10 @@ struct BoundedFit {
   int bootstrap_failures = 0;    // replicates whose refit did not converge (left out)
   bool converged = true;
   bool at_bound = false;         // the optimum lies on a parameter bound
+  // Method of alpha_ci and beta_ci (kernels_fit uses the profile likelihood, BCa where the
+  // profile cannot be solved; older records were BCa throughout).
+  IntervalMethod alpha_ci_method = IntervalMethod::Bca;
+  IntervalMethod beta_ci_method = IntervalMethod::Bca;
 };
 
 // Sizes of the fragments other than the largest, as fractions x = n / N_0 of the agglomerate.

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
-// BCa bootstrap: coverage of the 95 % intervals over repeated synthetic samples, determinism for a
-// seed, and independence of the thread count.
+// Interval estimates of the bounded fits: coverage of the 95 % intervals over repeated synthetic
+// samples (profile likelihood for the shapes a, b; BCa bootstrap for the mean and variance),
+// agreement of the profile interval with the Wald interval where the likelihood is quadratic,
+// determinism for a seed, and independence of the thread count.
 //
 // Sizes chosen for speed: 400 samples of n = 30 and of n = 100 from Beta(2, 5), B = 999 replicates
 // each (below about 500 the Monte Carlo error of the interval ends adds to the coverage error), a
@@ -45,15 +47,11 @@ Coverage coverage(int n, int reps, std::uint64_t seed) {
 }
 
 TEST(Bootstrap, CoverageOfNinetyFivePercentIntervalsAtThirtyImpacts) {
-  // The moments the PBM consumes (mean, variance) and b cover within 91-98 %. The shape a of a
-  // Beta MLE from 30 points is skewed and biased upwards (Cordeiro et al. 1997, J. Stat. Comput.
-  // Simul. 58:21), and
-  // BCa covers it 90 % here; that undercoverage is a property of n = 30 (see the n = 100 case),
-  // reported with the kernels' intervals, so its bound is wider.
+  // The shape a of a Beta MLE from 30 points is skewed and biased upwards (Cordeiro et al. 1997,
+  // J. Stat. Comput. Simul. 58:21); BCa covered it only 90 % here, the profile-likelihood
+  // interval keeps the nominal level.
   const Coverage c = coverage(30, 400, 2024);
-  EXPECT_GE(c.alpha, 0.87);
-  EXPECT_LE(c.alpha, 0.98);
-  for (double v : {c.beta, c.mean, c.variance}) {
+  for (double v : {c.alpha, c.beta, c.mean, c.variance}) {
     EXPECT_GE(v, 0.91);
     EXPECT_LE(v, 0.98);
   }
@@ -108,7 +106,54 @@ TEST(Bootstrap, DeterministicForASeedAndIndependentOfThreads) {
   o.seed = 2;
   const records::BoundedFit other = fit_bounded(s, BoundedFamily::BetaBinomial, o, 42);
   EXPECT_EQ(one.alpha, other.alpha);
-  EXPECT_NE(one.alpha_ci.low, other.alpha_ci.low);
+  EXPECT_NE(one.mean_ci.low, other.mean_ci.low);
+  // The shapes' profile-likelihood intervals use no random numbers: the seed leaves them alone.
+  EXPECT_EQ(one.alpha_ci_method, records::IntervalMethod::ProfileLikelihood);
+  EXPECT_EQ(one.alpha_ci.low, other.alpha_ci.low);
+  EXPECT_EQ(one.beta_ci.high, other.beta_ci.high);
+}
+
+TEST(Bootstrap, ProfileIntervalOfTheShapesIsTheWaldIntervalAtLargeN) {
+  // At n = 3000 the log-likelihood is close to quadratic in (a, b): the likelihood-ratio interval
+  // approaches a_hat -/+ 1.96 se with se from the observed information. Tolerance: 3 % of the
+  // half-width on each side (the residual skewness is of order 1 / sqrt(n)).
+  const FamilyParams truth{BoundedFamily::Beta, 2.0, 5.0, 0.0, 0.0, 0};
+  FitOptions o;
+  o.families = {BoundedFamily::Beta};
+  o.bootstrap_replicates = 99;
+  o.gof_replicates = 0;
+  const Sample s = testing::synthetic_sample(truth, 3000, 31);
+  const records::BoundedFit f = fit_bounded(s, BoundedFamily::Beta, o, 1);
+  ASSERT_EQ(f.alpha_ci_method, records::IntervalMethod::ProfileLikelihood);
+  ASSERT_EQ(f.beta_ci_method, records::IntervalMethod::ProfileLikelihood);
+  const double z = 1.959963984540054;
+  const double values[2] = {f.alpha, f.beta};
+  const records::Interval cis[2] = {f.alpha_ci, f.beta_ci};
+  for (int i = 0; i < 2; ++i) {
+    const double half = z * std::sqrt(f.covariance[static_cast<std::size_t>(3 * i)]);
+    EXPECT_NEAR(values[i] - cis[i].low, half, 0.03 * half);
+    EXPECT_NEAR(cis[i].high - values[i], half, 0.03 * half);
+  }
+  // At n = 30 the same interval is markedly asymmetric, longer above the estimate.
+  const records::BoundedFit g = fit_bounded(testing::synthetic_sample(truth, 30, 31), BoundedFamily::Beta, o, 1);
+  EXPECT_GT(g.alpha_ci.high - g.alpha, 1.2 * (g.alpha - g.alpha_ci.low));
+}
+
+TEST(Bootstrap, EveryFamilyGetsProfileIntervalsContainingTheEstimate) {
+  FitOptions o;
+  o.bootstrap_replicates = 99;
+  o.gof_replicates = 0;
+  const FamilyParams bb{BoundedFamily::BetaBinomial, 1.5, 2.5, 0.0, 0.0, 40};
+  const FamilyParams zoib{BoundedFamily::ZeroOneInflatedBeta, 2.0, 3.0, 0.1, 0.05, 0};
+  for (const FamilyParams& p : {bb, zoib}) {
+    const records::BoundedFit f = fit_bounded(testing::synthetic_sample(p, 80, 5), p.family, o, 3);
+    EXPECT_EQ(f.alpha_ci_method, records::IntervalMethod::ProfileLikelihood) << family_name(p.family);
+    EXPECT_EQ(f.beta_ci_method, records::IntervalMethod::ProfileLikelihood) << family_name(p.family);
+    EXPECT_LT(f.alpha_ci.low, f.alpha);
+    EXPECT_GT(f.alpha_ci.high, f.alpha);
+    EXPECT_LT(f.beta_ci.low, f.beta);
+    EXPECT_GT(f.beta_ci.high, f.beta);
+  }
 }
 
 TEST(Bootstrap, WholeKernelSetIndependentOfThreads) {

@@ -1,0 +1,140 @@
+// SPDX-License-Identifier: MIT
+// Profile-likelihood intervals of the shape parameters (see profile.hpp for the method and the
+// references).
+#include "kernels_fit/profile.hpp"
+
+#include "kernels_fit/math.hpp"
+#include "kernels_fit/optimiser.hpp"
+
+#include <boost/math/distributions/chi_squared.hpp>
+#include <boost/math/tools/minima.hpp>
+#include <boost/math/tools/roots.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <vector>
+
+namespace admix::fit {
+
+namespace {
+
+const double kLogMin = std::log(kShapeMin);
+const double kLogMax = std::log(kShapeMax);
+
+// The part of the log-likelihood that depends on (a, b), from sufficient statistics, so that one
+// evaluation costs a few lgamma calls (Beta and the Beta part of the inflated family) or one per
+// distinct count (beta-binomial). Terms free of (a, b) (binomial coefficients, the inflation
+// probabilities) cancel in the likelihood ratio.
+struct ShapeLikelihood {
+  BoundedFamily family = BoundedFamily::Beta;
+  double interior = 0.0;  // weight of the points strictly inside (0, 1)
+  double sum_log_x = 0.0;
+  double sum_log_1mx = 0.0;
+  double n_trials = 0.0;
+  std::vector<double> counts;   // distinct counts k (beta-binomial)
+  std::vector<double> weights;  // their multiplicities
+
+  ShapeLikelihood(BoundedFamily f, const Sample& s) : family(f) {
+    if (f == BoundedFamily::BetaBinomial) {
+      n_trials = s.n_trials;
+      std::map<int, double> by_count;
+      for (int k : s.k) by_count[k] += 1.0;
+      for (const auto& [k, m] : by_count) {
+        counts.push_back(k);
+        weights.push_back(m);
+        interior += m;
+      }
+      return;
+    }
+    for (double x : s.x) {
+      if (x <= 0.0 || x >= 1.0) continue;
+      interior += 1.0;
+      sum_log_x += std::log(x);
+      sum_log_1mx += std::log1p(-x);
+    }
+  }
+
+  double operator()(double a, double b) const {
+    const double lb = math::lbeta(a, b);
+    if (family != BoundedFamily::BetaBinomial) return (a - 1.0) * sum_log_x + (b - 1.0) * sum_log_1mx - interior * lb;
+    double l = -interior * lb;
+    for (std::size_t j = 0; j < counts.size(); ++j) l += weights[j] * math::lbeta(counts[j] + a, n_trials - counts[j] + b);
+    return l;
+  }
+};
+
+// Log-likelihood with the parameter `which` fixed at exp(t) and the other maximised (Brent on its
+// logarithm over the shape range; the likelihood is unimodal there).
+double profile_log_likelihood(const ShapeLikelihood& ll, int which, double t) {
+  const double fixed = std::exp(t);
+  auto negative = [&](double v) {
+    const double free = std::exp(v);
+    const double l = which == 0 ? ll(fixed, free) : ll(free, fixed);
+    return std::isfinite(l) ? -l : std::numeric_limits<double>::max();
+  };
+  // Half the mantissa bits: Brent's best; the profile is then accurate to round-off.
+  std::uintmax_t iterations = 200;
+  const auto r = boost::math::tools::brent_find_minima(negative, kLogMin, kLogMax,
+                                                      std::numeric_limits<double>::digits / 2, iterations);
+  return -r.second;
+}
+
+}  // namespace
+
+ProfileInterval profile_shape_interval(const FamilyParams& mle, const Sample& s, int which, double confidence,
+                                       double se_log) {
+  ProfileInterval out;
+  const ShapeLikelihood ll(mle.family, s);
+  if (ll.interior <= 0.0) return out;
+  const double t_hat = std::log(which == 0 ? mle.a : mle.b);
+  const double critical = boost::math::quantile(boost::math::chi_squared_distribution<double>(1.0), confidence);
+  // The maximum as the profile finds it (at least the MLE's likelihood), so the statistic is >= 0.
+  const double l_max = std::max(ll(mle.a, mle.b), profile_log_likelihood(ll, which, t_hat));
+  if (!std::isfinite(l_max)) return out;
+  auto excess = [&](double t) {
+    return 2.0 * (l_max - profile_log_likelihood(ll, which, t)) - critical;
+  };
+  double step = std::isfinite(se_log) && se_log > 0.0 ? std::clamp(se_log, 0.02, 2.0) : 0.5;
+  double ends[2] = {0.0, 0.0};
+  for (int side = 0; side < 2; ++side) {
+    const double dir = side == 0 ? -1.0 : 1.0;
+    const double limit = side == 0 ? kLogMin : kLogMax;
+    double inner = t_hat;
+    double outer = t_hat;
+    double f_outer = -critical;
+    double h = step;
+    bool bracketed = false;
+    for (int k = 0; k < 60; ++k) {
+      inner = outer;
+      outer = t_hat + dir * h;
+      if (dir * (outer - limit) >= 0.0) outer = limit;
+      f_outer = excess(outer);
+      if (f_outer >= 0.0) {
+        bracketed = true;
+        break;
+      }
+      if (outer == limit) break;
+      h *= 1.6;
+    }
+    if (!bracketed) {
+      // The likelihood stays within the critical drop up to the shape range: the end is that bound.
+      ends[side] = limit;
+      continue;
+    }
+    auto tol = boost::math::tools::eps_tolerance<double>(40);
+    std::uintmax_t iterations = 100;
+    const double lo = std::min(inner, outer);
+    const double hi = std::max(inner, outer);
+    const auto root = boost::math::tools::toms748_solve(excess, lo, hi, tol, iterations);
+    ends[side] = 0.5 * (root.first + root.second);
+    if (!std::isfinite(ends[side])) return out;
+  }
+  out.interval = {std::exp(ends[0]), std::exp(ends[1])};
+  out.ok = true;
+  return out;
+}
+
+}  // namespace admix::fit
