@@ -6,6 +6,7 @@
 // /dispersion/<speed> per run (dispersion_ratio, energy_ratio, contact-point and spherical
 // histograms before and after), particle snapshots /particles/unit and /particles/v_<speed>
 // (before, after), provenance. JSON: n_runs, dispersion_ratio (list), energy_ratio (list).
+#include "pipeline/commands/dem_keys.hpp"
 #include "pipeline/commands/registry.hpp"
 
 #include "dem_micro/scenes/dispersion.hpp"
@@ -18,10 +19,6 @@
 #include <chrono>
 
 namespace admix::pipeline {
-
-void add_species_keys(config::Schema& s, const std::string& prefix, double radius, const std::string& what);
-dem::Species read_species(const config::Config& c, const std::string& prefix);
-
 namespace {
 
 using config::Key;

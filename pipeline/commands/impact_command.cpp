@@ -6,6 +6,7 @@
 // agglomerate (/agglomerate), particle snapshots of the first impacts (/particles/impact_<k>,
 // H5MD) and provenance. JSON: n_impacts, capture_ratio_mean, largest_fragment_mean,
 // damage_ratio_mean, particle_steps_per_s (plus max_overlap_m, output).
+#include "pipeline/commands/dem_keys.hpp"
 #include "pipeline/commands/registry.hpp"
 
 #include "dem_micro/scenes/impact.hpp"
@@ -22,14 +23,6 @@
 #include <chrono>
 
 namespace admix::pipeline {
-
-// Shared with agglomerate_command.cpp (defined there).
-void add_species_keys(config::Schema& s, const std::string& prefix, double radius, const std::string& what);
-dem::Species read_species(const config::Config& c, const std::string& prefix);
-void add_agglomerate_keys(config::Schema& s);
-dem::AgglomerateDef read_agglomerate_def(const config::Config& c);
-dem::Agglomerate build_agglomerate_with_progress(const dem::AgglomerateDef& d, const CommonOptions& opts);
-
 namespace {
 
 using config::Key;

@@ -18,14 +18,6 @@
 
 namespace admix::pipeline {
 
-Command make_fit_command();   // pipeline/commands/fit_command.cpp
-Command make_plot_command();  // pipeline/commands/plot_command.cpp
-Command make_pbm_command();   // pipeline/commands/pbm_command.cpp
-
-Command make_agglomerate_command();  // pipeline/commands/agglomerate_command.cpp
-Command make_impact_command();       // pipeline/commands/impact_command.cpp
-Command make_collide_command();      // pipeline/commands/collide_command.cpp
-
 std::vector<Command> all_commands() {
   return {
       make_agglomerate_command(),

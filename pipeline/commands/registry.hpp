@@ -9,11 +9,18 @@
 
 namespace admix::pipeline {
 
-// One declaration per subcommand (keep alphabetical).
+// One declaration per subcommand (keep alphabetical); each is defined in
+// pipeline/commands/<name>_command.cpp.
+Command make_agglomerate_command();
 Command make_carriers_command();
+Command make_collide_command();
 Command make_config_command();
 Command make_dispersion_command();
 Command make_export_vtk_command();
+Command make_fit_command();
+Command make_impact_command();
+Command make_pbm_command();
+Command make_plot_command();
 
 // Every subcommand, in the order `admix --help` shows them.
 std::vector<Command> all_commands();

@@ -1,0 +1,120 @@
+// SPDX-License-Identifier: MIT
+// Config keys shared by the DEM subcommands (see dem_keys.hpp).
+#include "pipeline/commands/dem_keys.hpp"
+
+#include "pipeline/commands/progress.hpp"
+
+namespace admix::pipeline {
+
+using config::Key;
+using config::Schema;
+using config::Type;
+
+void add_species_keys(Schema& s, const std::string& prefix, double radius, const std::string& what) {
+  auto real = [&](const std::string& name, const std::string& unit, double def, std::optional<double> min,
+                  std::optional<double> max, bool min_ex, bool max_ex, const std::string& doc) {
+    s.add(Key{.path = prefix + "." + name, .type = Type::Real, .unit = unit, .default_value = def, .min = min,
+              .max = max, .min_exclusive = min_ex, .max_exclusive = max_ex, .doc = what + ": " + doc});
+  };
+  real("radius", "m", radius, 0.0, std::nullopt, true, false, "sphere radius");
+  real("density", "kg/m^3", 1500.0, 0.0, std::nullopt, true, false, "density");
+  real("youngs_modulus", "Pa", 1e8, 0.0, std::nullopt, true, false, "Young modulus E");
+  real("poisson_ratio", "", 0.3, -1.0, 0.5, true, true, "Poisson ratio nu, in (-1, 0.5)");
+  real("restitution", "", 0.5, 0.0, 1.0, true, false, "restitution coefficient e, in (0, 1]");
+  real("sliding_friction", "", 0.5, 0.0, std::nullopt, false, false, "sliding friction mu_s");
+  real("rolling_friction", "", 0.0, 0.0, std::nullopt, false, false, "rolling friction mu_r (times R*)");
+  real("work_of_adhesion", "J/m^2", 0.02, 0.0, std::nullopt, false, false,
+       "surface energy Gamma with itself (JKR work of adhesion; LAMMPS gamma = Gamma/2)");
+}
+
+dem::Species read_species(const config::Config& c, const std::string& prefix) {
+  dem::Species s;
+  s.name = prefix;
+  s.radius = c.real(prefix + ".radius");
+  s.density = c.real(prefix + ".density");
+  s.material.youngs_modulus = c.real(prefix + ".youngs_modulus");
+  s.material.poisson_ratio = c.real(prefix + ".poisson_ratio");
+  s.material.restitution = c.real(prefix + ".restitution");
+  s.material.sliding_friction = c.real(prefix + ".sliding_friction");
+  s.material.rolling_friction = c.real(prefix + ".rolling_friction");
+  s.work_of_adhesion = c.real(prefix + ".work_of_adhesion");
+  return s;
+}
+
+void add_agglomerate_keys(Schema& s) {
+  add_species_keys(s, "primary", 2.5e-6, "primary particle");
+  const dem::AgglomerateDef d;
+  s.add(Key{.path = "agglomerate.placement", .type = Type::String, .default_value = std::string("random_sphere"),
+            .choices = {"random_sphere", "random_cube", "lattice_sphere"},
+            .doc = "random non-overlapping in a ball or a cube, or a simple-cubic lattice in a ball"});
+  s.add(Key{.path = "agglomerate.n_primaries", .type = Type::Integer, .default_value = std::int64_t{d.n_primaries},
+            .min = 1.0, .doc = "primaries (random placements)"});
+  s.add(Key{.path = "agglomerate.initial_packing_fraction", .type = Type::Real, .default_value = d.initial_packing_fraction,
+            .min = 0.0, .max = 0.3, .min_exclusive = true, .doc = "random placements: primaries fill this fraction of the region"});
+  s.add(Key{.path = "agglomerate.lattice_radius", .type = Type::Real, .unit = "m", .default_value = d.lattice_radius,
+            .min = 0.0, .min_exclusive = true, .doc = "lattice: radius of the ball holding the lattice points"});
+  s.add(Key{.path = "agglomerate.lattice_overlap", .type = Type::Real, .unit = "m", .default_value = d.lattice_overlap,
+            .min = 0.0, .doc = "lattice: spacing is the primary diameter minus this overlap"});
+  s.add(Key{.path = "agglomerate.seed", .type = Type::Integer, .default_value = std::int64_t{1}, .min = 0.0,
+            .doc = "seed of the random placement"});
+  s.add(Key{.path = "agglomerate.pull_fraction", .type = Type::Real, .default_value = d.pull_fraction, .min = 0.0,
+            .max = 1.0, .max_exclusive = true,
+            .doc = "centripetal pull per primary as a fraction of the pull-off force 1.5 pi Gamma R*; 0: none"});
+  s.add(Key{.path = "agglomerate.dt", .type = Type::Real, .unit = "s", .optional = true, .min = 0.0,
+            .min_exclusive = true, .doc = "time step (default: dt_fraction of the Rayleigh time)"});
+  s.add(Key{.path = "agglomerate.dt_fraction", .type = Type::Real, .default_value = d.dt_fraction, .min = 0.0,
+            .max = 1.0, .min_exclusive = true, .doc = "time step as a fraction of the Rayleigh time"});
+  s.add(Key{.path = "agglomerate.skin", .type = Type::Real, .unit = "m", .optional = true, .min = 0.0,
+            .min_exclusive = true, .doc = "Verlet skin (default: the engine's, above delta_C)"});
+  s.add(Key{.path = "agglomerate.check_interval", .type = Type::Integer, .default_value = d.check_interval,
+            .min = 1.0, .doc = "steps between steadiness checks"});
+  s.add(Key{.path = "agglomerate.steady_tolerance", .type = Type::Real, .default_value = d.steady_tolerance,
+            .min = 0.0, .min_exclusive = true, .doc = "relative change of R_g, packing and coordination per check"});
+  s.add(Key{.path = "agglomerate.ke_tolerance", .type = Type::Real, .default_value = d.ke_tolerance, .min = 0.0,
+            .min_exclusive = true, .doc = "kinetic energy per primary at rest, in units of F_C delta_C"});
+  s.add(Key{.path = "agglomerate.max_steps", .type = Type::Integer, .default_value = d.max_steps, .min = 0.0,
+            .doc = "cap of the pull phase and of the settling"});
+  s.add(Key{.path = "agglomerate.relax_steps", .type = Type::Integer, .default_value = d.relax_steps, .min = 0.0,
+            .doc = "steps without pull after the pull phase"});
+  s.add(Key{.path = "agglomerate.settle", .type = Type::Boolean, .default_value = true,
+            .doc = "go on relaxing until the kinetic energy has dissipated (false: exactly relax_steps)"});
+}
+
+dem::AgglomerateDef read_agglomerate_def(const config::Config& c) {
+  dem::AgglomerateDef d;
+  d.primary = read_species(c, "primary");
+  const std::string p = c.string("agglomerate.placement");
+  d.placement = p == "random_cube"      ? dem::AgglomeratePlacement::RandomCube
+                : p == "lattice_sphere" ? dem::AgglomeratePlacement::LatticeSphere
+                                        : dem::AgglomeratePlacement::RandomSphere;
+  d.n_primaries = static_cast<int>(c.integer("agglomerate.n_primaries"));
+  d.initial_packing_fraction = c.real("agglomerate.initial_packing_fraction");
+  d.lattice_radius = c.real("agglomerate.lattice_radius");
+  d.lattice_overlap = c.real("agglomerate.lattice_overlap");
+  d.seed = static_cast<std::uint64_t>(c.integer("agglomerate.seed"));
+  d.pull_fraction = c.real("agglomerate.pull_fraction");
+  if (c.has("agglomerate.dt")) d.dt = c.real("agglomerate.dt");
+  d.dt_fraction = c.real("agglomerate.dt_fraction");
+  if (c.has("agglomerate.skin")) d.skin = c.real("agglomerate.skin");
+  d.check_interval = c.integer("agglomerate.check_interval");
+  d.steady_tolerance = c.real("agglomerate.steady_tolerance");
+  d.ke_tolerance = c.real("agglomerate.ke_tolerance");
+  d.max_steps = c.integer("agglomerate.max_steps");
+  d.relax_steps = c.integer("agglomerate.relax_steps");
+  d.settle = c.boolean("agglomerate.settle");
+  if (d.pull_fraction > 0.0 && !(d.primary.work_of_adhesion > 0.0))
+    throw config::InputError({c.error("agglomerate.pull_fraction",
+                                      "a centripetal pull scales with the pull-off force: it needs "
+                                      "primary.work_of_adhesion > 0 (or set pull_fraction = 0)")});
+  return d;
+}
+
+dem::Agglomerate build_agglomerate_with_progress(const dem::AgglomerateDef& d, const CommonOptions& opts) {
+  Progress progress("agglomerate", d.max_steps + d.relax_steps, opts.quiet);
+  const dem::Agglomerate a = dem::build_agglomerate(
+      d, [&](std::int64_t step, std::int64_t, const dem::Agglomerate&) { progress.update(step); });
+  progress.finish();
+  return a;
+}
+
+}  // namespace admix::pipeline
