@@ -6,8 +6,9 @@
 //      likelihood with the Beta, beta-binomial and zero/one-inflated Beta families; the families
 //      are compared by AIC and a parametric-bootstrap goodness-of-fit p-value; one family per
 //      quantity is chosen for the whole set (lowest total AIC).
-//   3. Profile-likelihood intervals for the shapes a, b (profile.hpp); BCa bootstrap intervals for
-//      the mean and variance the PBM consumes and for the inflation probabilities.
+//   3. Profile-likelihood intervals for the shapes a, b (profile.hpp) and, for a plain Beta, for
+//      the mean and variance the PBM consumes; BCa bootstrap intervals for the other families'
+//      moments and for the inflation probabilities.
 //   4. The sizes of the other fragments: binned distribution and a discrete power law.
 //   5. Across groups: logit(mean) and log(precision) regressed on log Delta (or log V),
 //      log(Gamma_fc / Gamma_ff) and the carrier's shape descriptors, with prediction intervals.

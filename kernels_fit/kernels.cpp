@@ -240,6 +240,8 @@ records::BoundedFit finish_fit(const Sample& s, const FamilyComparison& comparis
   const BootstrapResult r = bca_bootstrap(static_cast<int>(s.x.size()), 8, stat, b);
   out.alpha_ci = r.intervals[0];
   out.beta_ci = r.intervals[1];
+  out.mean_ci = r.intervals[2];
+  out.variance_ci = r.intervals[3];
   // Shapes: profile-likelihood intervals (profile.hpp explains why not BCa); BCa stays where the
   // profile cannot be solved, and the record says which one each shape got.
   const int shape_index = family == BoundedFamily::ZeroOneInflatedBeta ? 2 : 0;
@@ -253,8 +255,15 @@ records::BoundedFit finish_fit(const Sample& s, const FamilyComparison& comparis
     (which == 0 ? out.alpha_ci : out.beta_ci) = pi.interval;
     (which == 0 ? out.alpha_ci_method : out.beta_ci_method) = records::IntervalMethod::ProfileLikelihood;
   }
-  out.mean_ci = r.intervals[2];
-  out.variance_ci = r.intervals[3];
+  // Mean and variance of a plain Beta: the same inversion in (mean, precision); BCa covered
+  // the variance only 90-92 % at n = 30 there. Other families keep BCa (their moments mix
+  // in the inflation probabilities or the binomial stage).
+  for (int which = 0; which < 2; ++which) {
+    const ProfileInterval pi = profile_moment_interval(ff.params, s, which, options.confidence);
+    if (!pi.ok) continue;
+    (which == 0 ? out.mean_ci : out.variance_ci) = pi.interval;
+    (which == 0 ? out.mean_ci_method : out.variance_ci_method) = records::IntervalMethod::ProfileLikelihood;
+  }
   out.p0_ci = r.intervals[6];
   out.p1_ci = r.intervals[7];
   out.logit_mean = r.estimate[4];

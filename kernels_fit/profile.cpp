@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <limits>
 #include <map>
+#include <utility>
 #include <vector>
 
 namespace admix::fit {
@@ -134,6 +135,97 @@ ProfileInterval profile_shape_interval(const FamilyParams& mle, const Sample& s,
   }
   out.interval = {std::exp(ends[0]), std::exp(ends[1])};
   out.ok = true;
+  return out;
+}
+
+namespace {
+
+// Profile over one free coordinate v in [lo, hi] of the shapes (a, b) = shapes(theta, v).
+template <class Shapes>
+double profile_over(const ShapeLikelihood& ll, const Shapes& shapes, double theta, double lo, double hi) {
+  auto negative = [&](double v) {
+    const auto [a, b] = shapes(theta, v);
+    const double l = a > 0.0 && b > 0.0 ? ll(a, b) : -std::numeric_limits<double>::infinity();
+    return std::isfinite(l) ? -l : std::numeric_limits<double>::max();
+  };
+  std::uintmax_t iterations = 200;
+  const auto r = boost::math::tools::brent_find_minima(negative, lo, hi, std::numeric_limits<double>::digits / 2, iterations);
+  return -r.second;
+}
+
+}  // namespace
+
+ProfileInterval profile_moment_interval(const FamilyParams& mle, const Sample& s, int which, double confidence) {
+  ProfileInterval out;
+  if (mle.family != BoundedFamily::Beta) return out;
+  const ShapeLikelihood ll(mle.family, s);
+  if (ll.interior <= 0.0) return out;
+  const double critical = boost::math::quantile(boost::math::chi_squared_distribution<double>(1.0), confidence);
+  const double phi_hat = mle.a + mle.b;
+  const double mu_hat = mle.a / phi_hat;
+  const double var_hat = mu_hat * (1.0 - mu_hat) / (1.0 + phi_hat);
+  // Mean: theta = logit mu, free v = log phi. Variance: theta = log var, free v = mu, with
+  // phi = mu (1 - mu) / var - 1 > 0, i.e. mu(1 - mu) > var.
+  auto shapes = [which](double theta, double v) {
+    if (which == 0) {
+      const double mu = 1.0 / (1.0 + std::exp(-theta));
+      const double phi = std::exp(v);
+      return std::pair<double, double>{mu * phi, (1.0 - mu) * phi};
+    }
+    const double var = std::exp(theta);
+    const double phi = v * (1.0 - v) / var - 1.0;
+    return std::pair<double, double>{v * phi, (1.0 - v) * phi};
+  };
+  auto range = [which](double theta) {
+    if (which == 0) return std::pair<double, double>{std::log(2.0 * kShapeMin), std::log(2.0 * kShapeMax)};
+    const double root = std::sqrt(std::max(0.0, 1.0 - 4.0 * std::exp(theta)));
+    const double pad = 1e-9;
+    return std::pair<double, double>{0.5 * (1.0 - root) + pad, 0.5 * (1.0 + root) - pad};
+  };
+  auto profile = [&](double theta) {
+    const auto [lo, hi] = range(theta);
+    return lo < hi ? profile_over(ll, shapes, theta, lo, hi) : -std::numeric_limits<double>::infinity();
+  };
+  const double theta_hat = which == 0 ? std::log(mu_hat / (1.0 - mu_hat)) : std::log(var_hat);
+  const double theta_min = which == 0 ? -40.0 : std::log(1e-14);
+  const double theta_max = which == 0 ? 40.0 : std::log(0.25) - 1e-9;
+  const double l_max = std::max(ll(mle.a, mle.b), profile(theta_hat));
+  if (!std::isfinite(l_max)) return out;
+  auto excess = [&](double th) {
+    const double l = profile(th);
+    return std::isfinite(l) ? 2.0 * (l_max - l) - critical : 1e300;
+  };
+  double ends[2] = {0.0, 0.0};
+  for (int side = 0; side < 2; ++side) {
+    const double dir = side == 0 ? -1.0 : 1.0;
+    const double limit = side == 0 ? theta_min : theta_max;
+    double inner = theta_hat;
+    double outer = theta_hat;
+    double h = 0.05;
+    bool bracketed = false;
+    for (int k = 0; k < 80; ++k) {
+      inner = outer;
+      outer = theta_hat + dir * h;
+      if (dir * (outer - limit) >= 0.0) outer = limit;
+      if (excess(outer) >= 0.0) {
+        bracketed = true;
+        break;
+      }
+      if (outer == limit) break;
+      h *= 1.6;
+    }
+    if (!bracketed) return out;
+    auto tol = boost::math::tools::eps_tolerance<double>(40);
+    std::uintmax_t iterations = 100;
+    const auto root = boost::math::tools::toms748_solve(excess, std::min(inner, outer), std::max(inner, outer), tol, iterations);
+    ends[side] = 0.5 * (root.first + root.second);
+  }
+  if (which == 0) {
+    out.interval = {1.0 / (1.0 + std::exp(-ends[0])), 1.0 / (1.0 + std::exp(-ends[1]))};
+  } else {
+    out.interval = {std::exp(ends[0]), std::exp(ends[1])};
+  }
+  out.ok = std::isfinite(out.interval.low) && std::isfinite(out.interval.high);
   return out;
 }
 

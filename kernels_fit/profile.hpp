@@ -27,4 +27,8 @@ struct ProfileInterval {
 ProfileInterval profile_shape_interval(const FamilyParams& mle, const Sample& s, int which, double confidence,
                                        double se_log);
 
+// Interval of the mean (`which` = 0) or variance (1) of a plain Beta fit by the same inversion,
+// in the (mean, precision) parametrisation. Other families: ok = false.
+ProfileInterval profile_moment_interval(const FamilyParams& mle, const Sample& s, int which, double confidence);
+
 }  // namespace admix::fit

@@ -38,7 +38,7 @@ struct BoundedFit {
   int n_trials = 0;     // BetaBinomial only: primaries per agglomerate N_0
   double mean = 0.0;    // of the fraction
   double variance = 0.0;
-  Interval alpha_ci, beta_ci, mean_ci, variance_ci;  // intervals; methods below (mean, variance: BCa)
+  Interval alpha_ci, beta_ci, mean_ci, variance_ci;  // intervals; methods below
   double confidence = 0.95;
   std::vector<double> covariance;  // row-major, over the family's free parameters
   double log_likelihood = 0.0;
@@ -70,6 +70,9 @@ struct BoundedFit {
   // profile cannot be solved; older records were BCa throughout).
   IntervalMethod alpha_ci_method = IntervalMethod::Bca;
   IntervalMethod beta_ci_method = IntervalMethod::Bca;
+  // Method of mean_ci and variance_ci (profile likelihood for a plain Beta, else BCa).
+  IntervalMethod mean_ci_method = IntervalMethod::Bca;
+  IntervalMethod variance_ci_method = IntervalMethod::Bca;
 };
 
 // Sizes of the fragments other than the largest, as fractions x = n / N_0 of the agglomerate.

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Interval estimates of the bounded fits: coverage of the 95 % intervals over repeated synthetic
-// samples (profile likelihood for the shapes a, b; BCa bootstrap for the mean and variance),
+// samples (profile likelihood for a plain Beta's shapes, mean and variance; BCa bootstrap for the
+// moments of the other families),
 // agreement of the profile interval with the Wald interval where the likelihood is quadratic,
 // determinism for a seed, and independence of the thread count.
 //
@@ -49,7 +50,7 @@ Coverage coverage(int n, int reps, std::uint64_t seed) {
 TEST(Bootstrap, CoverageOfNinetyFivePercentIntervalsAtThirtyImpacts) {
   // The shape a of a Beta MLE from 30 points is skewed and biased upwards (Cordeiro et al. 1997,
   // J. Stat. Comput. Simul. 58:21); BCa covered it only 90 % here, the profile-likelihood
-  // interval keeps the nominal level.
+  // interval keeps the nominal level. BCa also gave the variance only 90-92 % (two seeds).
   const Coverage c = coverage(30, 400, 2024);
   for (double v : {c.alpha, c.beta, c.mean, c.variance}) {
     EXPECT_GE(v, 0.91);
@@ -106,6 +107,7 @@ TEST(Bootstrap, DeterministicForASeedAndIndependentOfThreads) {
   o.seed = 2;
   const records::BoundedFit other = fit_bounded(s, BoundedFamily::BetaBinomial, o, 42);
   EXPECT_EQ(one.alpha, other.alpha);
+  EXPECT_EQ(one.mean_ci_method, records::IntervalMethod::Bca);
   EXPECT_NE(one.mean_ci.low, other.mean_ci.low);
   // The shapes' profile-likelihood intervals use no random numbers: the seed leaves them alone.
   EXPECT_EQ(one.alpha_ci_method, records::IntervalMethod::ProfileLikelihood);
@@ -126,6 +128,12 @@ TEST(Bootstrap, ProfileIntervalOfTheShapesIsTheWaldIntervalAtLargeN) {
   const records::BoundedFit f = fit_bounded(s, BoundedFamily::Beta, o, 1);
   ASSERT_EQ(f.alpha_ci_method, records::IntervalMethod::ProfileLikelihood);
   ASSERT_EQ(f.beta_ci_method, records::IntervalMethod::ProfileLikelihood);
+  EXPECT_EQ(f.mean_ci_method, records::IntervalMethod::ProfileLikelihood);
+  EXPECT_EQ(f.variance_ci_method, records::IntervalMethod::ProfileLikelihood);
+  EXPECT_LT(f.mean_ci.low, f.mean);
+  EXPECT_GT(f.mean_ci.high, f.mean);
+  EXPECT_LT(f.variance_ci.low, f.variance);
+  EXPECT_GT(f.variance_ci.high, f.variance);
   const double z = 1.959963984540054;
   const double values[2] = {f.alpha, f.beta};
   const records::Interval cis[2] = {f.alpha_ci, f.beta_ci};
