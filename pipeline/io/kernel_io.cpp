@@ -56,6 +56,14 @@ void write_fit(H5Writer& w, const std::string& g, const BoundedFit& f) {
   w.write(g + "/beta_ci", pair(f.beta_ci));
   w.write(g + "/mean_ci", pair(f.mean_ci));
   w.write(g + "/variance_ci", pair(f.variance_ci));
+  // How each interval was computed (BCa bootstrap or profile likelihood).
+  auto method = [](records::IntervalMethod m) {
+    return std::string(m == records::IntervalMethod::ProfileLikelihood ? "profile_likelihood" : "bca");
+  };
+  w.attribute(g + "/alpha_ci", "method", method(f.alpha_ci_method));
+  w.attribute(g + "/beta_ci", "method", method(f.beta_ci_method));
+  w.attribute(g + "/mean_ci", "method", method(f.mean_ci_method));
+  w.attribute(g + "/variance_ci", "method", method(f.variance_ci_method));
   w.write(g + "/p0_ci", pair(f.p0_ci));
   w.write(g + "/p1_ci", pair(f.p1_ci));
   std::size_t k = 0;
@@ -98,6 +106,16 @@ BoundedFit read_fit(const H5Reader& r, const std::string& g) {
   f.beta_ci = interval(r, g + "/beta_ci");
   f.mean_ci = interval(r, g + "/mean_ci");
   f.variance_ci = interval(r, g + "/variance_ci");
+  // Files written before the method attribute existed hold BCa intervals only.
+  auto method = [&](const std::string& ds) {
+    return r.has_attribute(ds, "method") && r.attribute_string(ds, "method") == "profile_likelihood"
+               ? records::IntervalMethod::ProfileLikelihood
+               : records::IntervalMethod::Bca;
+  };
+  f.alpha_ci_method = method(g + "/alpha_ci");
+  f.beta_ci_method = method(g + "/beta_ci");
+  f.mean_ci_method = method(g + "/mean_ci");
+  f.variance_ci_method = method(g + "/variance_ci");
   f.p0_ci = interval(r, g + "/p0_ci");
   f.p1_ci = interval(r, g + "/p1_ci");
   f.covariance = r.read_doubles(g + "/covariance");

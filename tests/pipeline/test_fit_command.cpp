@@ -187,6 +187,11 @@ TEST(FitCommand, KernelSetRoundTripIsExact) {
     EXPECT_EQ(a.capture.alpha, b.capture.alpha);
     EXPECT_EQ(a.capture.alpha_ci.low, b.capture.alpha_ci.low);
     EXPECT_EQ(a.capture.variance_ci.high, b.capture.variance_ci.high);
+    EXPECT_EQ(a.capture.alpha_ci_method, b.capture.alpha_ci_method);
+    EXPECT_EQ(a.capture.beta_ci_method, b.capture.beta_ci_method);
+    EXPECT_EQ(a.capture.mean_ci_method, b.capture.mean_ci_method);
+    EXPECT_EQ(a.capture.variance_ci_method, b.capture.variance_ci_method);
+    EXPECT_EQ(b.capture.alpha_ci_method, records::IntervalMethod::ProfileLikelihood);
     EXPECT_EQ(a.capture.covariance, b.capture.covariance);
     EXPECT_EQ(a.capture.candidate_aic, b.capture.candidate_aic);
     EXPECT_EQ(a.capture.logit_mean_se, b.capture.logit_mean_se);
