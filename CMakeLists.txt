@@ -51,6 +51,24 @@ find_package(CLI11 REQUIRED)
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
 
+# A stage library made of every .cpp below `dir` (globbed: a new file needs no CMake edit), or an
+# INTERFACE library while the folder has no sources. Further arguments are public dependencies.
+# Stage libraries see records/ and the numerical headers, never TOML or HDF5 (DESIGN.md §2).
+function(admix_glob_library target dir)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${dir}/*.cpp)
+  if(sources)
+    add_library(${target} STATIC ${sources})
+    set(scope PUBLIC)
+    target_link_libraries(${target} PRIVATE admix_warnings)
+  else()
+    add_library(${target} INTERFACE)
+    set(scope INTERFACE)
+  endif()
+  target_include_directories(${target} ${scope} ${CMAKE_SOURCE_DIR})
+  target_include_directories(${target} SYSTEM ${scope} ${RANDOM123_INCLUDE_DIR} ${NANOFLANN_INCLUDE_DIR})
+  target_link_libraries(${target} ${scope} admix_records Eigen3::Eigen OpenMP::OpenMP_CXX ${ARGN})
+endfunction()
+
 # The plain data records through which the stages talk (DESIGN.md §2).
 add_library(admix_records INTERFACE)
 target_include_directories(admix_records INTERFACE ${CMAKE_SOURCE_DIR})

@@ -1,15 +1,3 @@
 # SPDX-License-Identifier: MIT
-# Stage library: every .cpp below this folder belongs to it (no TOML, no HDF5 here: DESIGN.md §2).
-file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-if(sources)
-  add_library(admix_kernels_fit STATIC ${sources})
-  set(scope PUBLIC)
-  target_link_libraries(admix_kernels_fit PRIVATE admix_warnings)
-else()
-  add_library(admix_kernels_fit INTERFACE)
-  set(scope INTERFACE)
-endif()
-target_include_directories(admix_kernels_fit ${scope} ${CMAKE_SOURCE_DIR})
-target_include_directories(admix_kernels_fit SYSTEM ${scope} ${RANDOM123_INCLUDE_DIR})
-target_link_libraries(admix_kernels_fit ${scope} admix_records Eigen3::Eigen OpenMP::OpenMP_CXX
-  Boost::boost)
+# Stage library: every .cpp below this folder (see admix_glob_library in the top-level CMakeLists).
+admix_glob_library(admix_kernels_fit ${CMAKE_CURRENT_SOURCE_DIR} Boost::boost)
