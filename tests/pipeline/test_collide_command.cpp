@@ -10,13 +10,10 @@
 #include <numbers>
 #include <string>
 
+#include "command_support.hpp"
 #include "pipeline/commands/registry.hpp"
 #include "pipeline/config/config.hpp"
 #include "pipeline/io/h5.hpp"
-
-namespace admix::pipeline {
-Command make_collide_command();
-}
 
 namespace admix::pipeline {
 namespace {
@@ -31,32 +28,11 @@ fs::path scratch(const std::string& name) {
 
 // Runs the command on a verify config; returns the JSON line (last stdout line).
 std::string run_verify(const std::string& name, const fs::path& out, std::vector<std::string> overrides = {}) {
-  const Command cmd = make_collide_command();
-  const fs::path file = fs::path(ADMIX_SOURCE_DIR) / "configs" / "verify" / name;
-  const config::Config cfg = config::load_config(cmd.schema(), file, overrides);
-  CommonOptions opts;
-  opts.config_file = file;
-  opts.output = out;
-  opts.json = true;
-  opts.quiet = true;
-  ::testing::internal::CaptureStdout();
-  const int rc = cmd.run(cfg, opts);
-  const std::string text = ::testing::internal::GetCapturedStdout();
-  EXPECT_EQ(rc, 0);
-  const auto start = text.rfind('{');
-  return start == std::string::npos ? std::string() : text.substr(start);
+  return test_support::run_json(make_collide_command(), fs::path(ADMIX_SOURCE_DIR) / "configs" / "verify" / name, out,
+                                overrides);
 }
 
-// The number after "key": in a flat JSON line.
-double json_number(const std::string& json, const std::string& key) {
-  const std::string tag = "\"" + key + "\":";
-  const auto p = json.find(tag);
-  if (p == std::string::npos) {
-    ADD_FAILURE() << "no " << key << " in " << json;
-    return std::nan("");
-  }
-  return std::stod(json.substr(p + tag.size()));
-}
+using test_support::json_number;
 
 const double kPi = std::numbers::pi;
 // Two equal spheres of radius 2.5 um, E = 1e8 Pa, nu = 0.3, rho = 1500 kg/m^3.

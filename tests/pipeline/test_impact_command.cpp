@@ -11,16 +11,12 @@
 #include <sstream>
 #include <string>
 
+#include "command_support.hpp"
 #include "pipeline/commands/registry.hpp"
 #include "pipeline/config/config.hpp"
 #include "pipeline/io/agglomerate_io.hpp"
 #include "pipeline/io/h5.hpp"
 #include "pipeline/io/impact_table.hpp"
-
-namespace admix::pipeline {
-Command make_agglomerate_command();
-Command make_impact_command();
-}
 
 namespace admix::pipeline {
 namespace {
@@ -47,36 +43,10 @@ std::vector<std::string> small(std::vector<std::string> more = {}) {
 
 std::string run(const Command& cmd, const fs::path& config_file, const fs::path& out, const std::vector<std::string>& overrides,
                 int threads = 1) {
-  const config::Config cfg = config::load_config(cmd.schema(), config_file, overrides);
-  CommonOptions opts;
-  opts.config_file = config_file;
-  opts.output = out;
-  opts.json = true;
-  opts.quiet = true;
-  opts.threads = threads;
-  ::testing::internal::CaptureStdout();
-  int rc = -1;
-  try {
-    rc = cmd.run(cfg, opts);
-  } catch (...) {
-    ::testing::internal::GetCapturedStdout();
-    throw;
-  }
-  const std::string text = ::testing::internal::GetCapturedStdout();
-  EXPECT_EQ(rc, 0);
-  const auto start = text.rfind('{');
-  return start == std::string::npos ? std::string() : text.substr(start);
+  return test_support::run_json(cmd, config_file, out, overrides, threads);
 }
 
-double json_number(const std::string& json, const std::string& key) {
-  const std::string tag = "\"" + key + "\":";
-  const auto p = json.find(tag);
-  if (p == std::string::npos) {
-    ADD_FAILURE() << "no " << key << " in " << json;
-    return std::nan("");
-  }
-  return std::stod(json.substr(p + tag.size()));
-}
+using test_support::json_number;
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p);

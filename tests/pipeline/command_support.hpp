@@ -1,0 +1,22 @@
+// SPDX-License-Identifier: MIT
+// Shared by the end-to-end command tests: run a subcommand on a config as `admix CMD CONFIG
+// --json --quiet -o OUT` would, and read numbers from its JSON line.
+#pragma once
+
+#include "pipeline/commands/command.hpp"
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace admix::pipeline::test_support {
+
+// Loads the config with the overrides, runs the command, expects exit code 0 and returns the
+// JSON line (the last '{...}' of standard output; empty when there is none).
+std::string run_json(const Command& cmd, const std::filesystem::path& config_file, const std::filesystem::path& out,
+                     const std::vector<std::string>& overrides = {}, int threads = 0);
+
+// The number after "key": in a flat JSON line (a test failure and NaN when it is absent).
+double json_number(const std::string& json, const std::string& key);
+
+}  // namespace admix::pipeline::test_support
