@@ -171,11 +171,13 @@ void NeighborList::build(const NeighborInput& in) {
     const Vec3 xp = in.position[p];
     const double rp = in.radius[p];
     const bool frozen_p = (in.flags[p] & kFrozen) != 0;
+    const int body_p = in.body.empty() ? -1 : in.body[p];
     cand.clear();
     auto consider = [&](int j, bool same_level) {
       if (same_level && j <= static_cast<int>(p)) return;
       const auto ju = static_cast<std::size_t>(j);
       if (frozen_p && (in.flags[ju] & kFrozen)) return;
+      if (body_p >= 0 && in.body[ju] == body_p) return;
       const double cut = rp + in.radius[ju] + skin;
       if ((in.position[ju] - xp).squaredNorm() < cut * cut) cand.push_back(j);
     };

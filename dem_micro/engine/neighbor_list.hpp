@@ -26,6 +26,7 @@ namespace admix::dem {
 enum ParticleFlag : std::uint8_t {
   kFrozen = 1u,    // not integrated; pairs of two frozen particles are not listed
   kRemoved = 2u,   // out of the simulation (e.g. left a bounded domain): not listed, not integrated
+  kMember = 4u,    // a sub-sphere of a rigid body: moved with its body, not integrated on its own
 };
 
 struct NeighborInput {
@@ -33,6 +34,7 @@ struct NeighborInput {
   std::span<const double> radius;
   std::span<const std::uint8_t> flags;
   double skin = 0.0;
+  std::span<const int> body;  // per particle its rigid body (-1: none); empty: no bodies. Pairs within one body are not listed.
 };
 
 class NeighborList {

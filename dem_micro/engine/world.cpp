@@ -64,13 +64,14 @@ World::World(WorldDef def) : def_(std::move(def)) {
       }
     }
   }
-  wall_models_.assign(def_.walls.size() * ns, PairModel{});
-  for (std::size_t wi = 0; wi < def_.walls.size(); ++wi) {
+  const std::size_t nw = def_.walls.size();
+  wall_models_.assign(nw * ns, PairModel{});
+  for (std::size_t wi = 0; wi < nw; ++wi) {
     const WallDef& w = def_.walls[wi];
     for (std::size_t s = 0; s < ns; ++s) {
       const Species& sp = species[s];
       const double m = sp.density * 4.0 / 3.0 * std::numbers::pi * std::pow(sp.radius, 3);
-      PairModel& pmod = wall_models_[wi * ns + s];
+      PairModel& pmod = wall_models_[s * nw + wi];
       pmod.pm = make_wall_pair_material(sp, w.material, w.work_of_adhesion);
       pmod.cs = make_contact_scale(pmod.pm, sp.radius, m);
       delta_c_max = std::max(delta_c_max, pmod.cs.delta_C);
@@ -119,6 +120,9 @@ int World::add_sphere(const SphereDef& s) {
   sp_.push_back(s.species);
   flags_.push_back(s.frozen ? kFrozen : 0);
   x_build_.push_back(s.position);
+  wall_row_.push_back(s.species);
+  body_of_.push_back(-1);
+  member_ordinal_.push_back(-1);
   if (!f_ext_.empty()) f_ext_.push_back(Vec3::Zero());
   for (std::size_t wi = 0; wi < def_.walls.size(); ++wi) {
     wall_hist_[wi].push_back(ContactHistory{});
@@ -131,18 +135,22 @@ int World::add_sphere(const SphereDef& s) {
 }
 
 void World::set_position(int id, const Vec3& x) {
+  if (flags_[u(id)] & kMember) throw std::invalid_argument("set_position: particle " + std::to_string(id) + " is a sub-sphere of body " + std::to_string(body_of_[u(id)]) + " (use set_body_pose)");
   x_[u(id)] = x;
   list_dirty_ = true;
   forces_valid_ = false;
 }
 void World::set_velocity(int id, const Vec3& v) {
+  if (flags_[u(id)] & kMember) throw std::invalid_argument("set_velocity: particle " + std::to_string(id) + " is a sub-sphere (use set_body_velocity)");
   if (!is_frozen(id) && !is_removed(id)) v_[u(id)] = v;
 }
 void World::set_omega(int id, const Vec3& w) {
+  if (flags_[u(id)] & kMember) throw std::invalid_argument("set_omega: particle " + std::to_string(id) + " is a sub-sphere (use set_body_velocity)");
   if (!is_frozen(id) && !is_removed(id)) w_[u(id)] = w;
 }
 void World::set_frozen(int id, bool frozen) {
   const std::size_t p = u(id);
+  if (flags_[p] & kMember) throw std::invalid_argument("set_frozen: particle " + std::to_string(id) + " is a sub-sphere (bodies are frozen in their BodyDef)");
   if (flags_[p] & kRemoved) return;
   const double inertia = 0.4 * m_[p] * r_[p] * r_[p];
   if (frozen) {
@@ -165,41 +173,63 @@ void World::set_external_force(int id, const Vec3& f) {
   forces_valid_ = false;
 }
 
-std::size_t World::model_index(std::size_t i, std::size_t j) const {
+std::size_t World::species_model_index(std::size_t i, std::size_t j) const {
   const std::size_t ns = def_.species.size();
   const std::size_t fi = flags_[i] & kFrozen;
   const std::size_t fj = flags_[j] & kFrozen;
   return ((u(sp_[i]) * ns + u(sp_[j])) * 2 + fi) * 2 + fj;
 }
-const PairMaterial& World::pair_material(int id_i, int id_j) const { return models_[model_index(u(id_i), u(id_j))].pm; }
-ContactScale World::contact_scale(int id_i, int id_j) const { return models_[model_index(u(id_i), u(id_j))].cs; }
+std::size_t World::model_index(std::size_t i, std::size_t j) {
+  if (!((flags_[i] | flags_[j]) & kMember)) return species_model_index(i, j);
+  // Kind of a particle: 2 species + frozen for a free sphere, 2 n_species + ordinal for a sub-sphere.
+  const std::size_t ns2 = 2 * def_.species.size();
+  auto kind = [&](std::size_t p) -> std::uint64_t {
+    return member_ordinal_[p] >= 0 ? ns2 + u(member_ordinal_[p]) : 2 * u(sp_[p]) + (flags_[p] & kFrozen);
+  };
+  const std::uint64_t key = (kind(i) << 32) | kind(j);
+  const auto it = model_cache_.find(key);
+  if (it != model_cache_.end()) return u(it->second);
+  models_.push_back(make_pair_model(i, j));
+  model_cache_.emplace(key, static_cast<int>(models_.size() - 1));
+  return models_.size() - 1;
+}
+PairMaterial World::pair_material(int id_i, int id_j) const {
+  if (!((flags_[u(id_i)] | flags_[u(id_j)]) & kMember)) return models_[species_model_index(u(id_i), u(id_j))].pm;
+  return make_pair_model(u(id_i), u(id_j)).pm;
+}
+ContactScale World::contact_scale(int id_i, int id_j) const {
+  if (!((flags_[u(id_i)] | flags_[u(id_j)]) & kMember)) return models_[species_model_index(u(id_i), u(id_j))].cs;
+  return make_pair_model(u(id_i), u(id_j)).cs;
+}
 
 bool World::uses_parallel_path() const {
   return threads_ > 1 && x_.size() >= def_.options.parallel_min_particles;
 }
 
+// Sub-spheres carry m = 0 in the particle arrays; their bodies add their own share.
 double World::kinetic_energy_translational() const {
   double e = 0.0;
   for (std::size_t p = 0; p < x_.size(); ++p) e += 0.5 * m_[p] * v_[p].squaredNorm();
+  for (const Body& b : bodies_) e += translational_kinetic_energy(b.state);
   return e;
 }
 double World::kinetic_energy_rotational() const {
   double e = 0.0;
   for (std::size_t p = 0; p < x_.size(); ++p) e += 0.5 * 0.4 * m_[p] * r_[p] * r_[p] * w_[p].squaredNorm();
+  for (const Body& b : bodies_) e += rotational_kinetic_energy(b.state);
   return e;
 }
 double World::contact_potential_energy() const {
   double e = 0.0;
   for (std::size_t k = 0; k < list_.size(); ++k) {
     if (!list_.history[k].touching) continue;
-    const PairModel& mod = models_[model_index(u(list_.owner[k]), u(list_.partner[k]))];
+    const PairModel& mod = model_of_pair(k);
     e += jkr_energy(mod.pm, mod.cs, pair_delta_[k]);
   }
-  const std::size_t ns = def_.species.size();
   for (std::size_t wi = 0; wi < def_.walls.size(); ++wi) {
     for (std::size_t p = 0; p < x_.size(); ++p) {
       if (!wall_hist_[wi][p].touching) continue;
-      const PairModel& mod = wall_models_[wi * ns + u(sp_[p])];
+      const PairModel& mod = wall_model(wi, p);
       e += jkr_energy(mod.pm, mod.cs, wall_delta_[wi][p]);
     }
   }
@@ -208,6 +238,7 @@ double World::contact_potential_energy() const {
 Vec3 World::linear_momentum() const {
   Vec3 P = Vec3::Zero();
   for (std::size_t p = 0; p < x_.size(); ++p) P += m_[p] * v_[p];
+  for (const Body& b : bodies_) P += b.state.mass * b.state.velocity;
   return P;
 }
 Vec3 World::angular_momentum(const Vec3& origin) const {
@@ -215,6 +246,7 @@ Vec3 World::angular_momentum(const Vec3& origin) const {
   for (std::size_t p = 0; p < x_.size(); ++p) {
     L += m_[p] * (x_[p] - origin).cross(v_[p]) + 0.4 * m_[p] * r_[p] * r_[p] * w_[p];
   }
+  for (const Body& b : bodies_) L += b.state.mass * (b.state.position - origin).cross(b.state.velocity) + b.state.angular_momentum;
   return L;
 }
 

@@ -13,12 +13,14 @@
 
 #include "dem_micro/contact/contact_law.hpp"
 #include "dem_micro/engine/neighbor_list.hpp"
+#include "dem_micro/engine/rigid_body.hpp"
 #include "dem_micro/engine/species.hpp"
 #include "dem_micro/engine/walls.hpp"
 
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <unordered_map>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -56,6 +58,30 @@ struct SphereDef {
   Vec3 velocity = Vec3::Zero();
   Vec3 omega = Vec3::Zero();
   bool frozen = false;  // fixed in space (infinite mass for contacts), never integrated
+};
+
+// A rigid multisphere body (DESIGN.md §3 "Integration", §4): the sub-spheres are particles of the
+// world (ids first .. first + count - 1) that carry contacts with their own radius, so R* and
+// adhesion follow the local curvature, and a fine touching two or three sub-spheres has two or
+// three contacts. The body integrates as one rigid body (rigid_body.hpp: NO_SQUISH splitting);
+// m* of a contact with a sub-sphere uses the body's mass. Sub-spheres of one body never contact
+// each other. Mass and inertia come from the template (mesh or union grid, never summed spheres).
+struct BodyDef {
+  int species = 0;                   // material (E, nu, e, mu, Gamma); the species radius and density are not used
+  std::vector<Vec3> offsets;         // sub-sphere centres in the body (principal) frame, m
+  std::vector<double> radii;         // sub-sphere radii, m, > 0
+  // Optional per sub-sphere ("site") work of adhesion Gamma_k of the body's surface, J/m^2. It
+  // replaces the species' own Gamma_bb in every pair with this site: Gamma_k,j = Gamma_bj
+  // sqrt(Gamma_k / Gamma_bb), which is sqrt(Gamma_k Gamma_jj) under the default combining rule and
+  // scales an explicit pair value by the same factor; it needs Gamma_bb > 0. Empty: the species' value.
+  std::vector<double> site_work_of_adhesion;
+  double mass = 0.0;                         // kg, > 0
+  Vec3 principal_inertia = Vec3::Zero();     // body-frame diagonal, kg m^2, > 0
+  Vec3 position = Vec3::Zero();              // centre of mass, m
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // body -> space
+  Vec3 velocity = Vec3::Zero();
+  Vec3 omega = Vec3::Zero();                 // space frame, rad/s
+  bool frozen = false;                       // fixed in space (infinite mass for contacts), never integrated
 };
 
 // A stopped run: which check, which step, which particles and contact (-1 where none).
@@ -150,6 +176,24 @@ class World {
   void set_external_force(int id, const Vec3& f);  // a constant body force on one particle
   [[nodiscard]] const std::vector<RemovedParticle>& removed() const { return removed_; }
 
+  // ---- rigid multisphere bodies ----
+  // Adds the body and its sub-spheres (ids are returned by body_first / body_size); throws
+  // std::invalid_argument naming the body and the sub-sphere for bad input.
+  int add_body(const BodyDef& b);
+  [[nodiscard]] std::size_t n_bodies() const { return bodies_.size(); }
+  [[nodiscard]] int body_of(int id) const { return body_of_[u(id)]; }  // -1: a free sphere
+  [[nodiscard]] int body_first(int body) const { return bodies_[u(body)].first; }
+  [[nodiscard]] int body_size(int body) const { return bodies_[u(body)].count; }
+  [[nodiscard]] const RigidBodyState& body_state(int body) const { return bodies_[u(body)].state; }
+  [[nodiscard]] bool body_frozen(int body) const { return bodies_[u(body)].frozen; }
+  [[nodiscard]] bool body_removed(int body) const { return bodies_[u(body)].removed; }
+  [[nodiscard]] Vec3 body_omega(int body) const;
+  // Force and torque (about the centre of mass) on the body from the last force evaluation.
+  [[nodiscard]] const BodyWrench& body_wrench(int body) const { return bodies_[u(body)].wrench; }
+  // Moves a body rigidly (forces a list rebuild); velocities of a frozen body stay zero.
+  void set_body_pose(int body, const Vec3& position, const Eigen::Quaterniond& orientation);
+  void set_body_velocity(int body, const Vec3& velocity, const Vec3& omega);
+
   // ---- time ----
   [[nodiscard]] double dt() const { return dt_; }
   [[nodiscard]] double rayleigh_time() const { return dt_rayleigh_; }
@@ -183,7 +227,7 @@ class World {
   // ---- definitions and internals (tests, scenes) ----
   [[nodiscard]] const std::vector<Species>& species() const { return def_.species; }
   [[nodiscard]] const WorldDef& definition() const { return def_; }
-  [[nodiscard]] const PairMaterial& pair_material(int id_i, int id_j) const;
+  [[nodiscard]] PairMaterial pair_material(int id_i, int id_j) const;
   [[nodiscard]] ContactScale contact_scale(int id_i, int id_j) const;
   [[nodiscard]] WallState wall_state_now(int wall) const { return wall_now_[u(wall)]; }
   [[nodiscard]] const NeighborList& neighbor_list() const { return list_; }
@@ -194,8 +238,31 @@ class World {
     PairMaterial pm{};
     ContactScale cs{};
   };
+  struct Body {
+    RigidBodyState state;
+    std::vector<Vec3> offsets;
+    int species = 0;
+    int first = 0;
+    int count = 0;
+    bool frozen = false;
+    bool removed = false;
+    BodyWrench wrench;
+  };
   static std::size_t u(int id) { return static_cast<std::size_t>(id); }
-  [[nodiscard]] std::size_t model_index(std::size_t i, std::size_t j) const;
+  // Index into models_ of the pair (i, j): species pairs by (species, frozen flags); pairs with a
+  // sub-sphere are derived on first use and cached (model_cache_), since R*, m* and Gamma vary.
+  [[nodiscard]] std::size_t model_index(std::size_t i, std::size_t j);
+  [[nodiscard]] std::size_t species_model_index(std::size_t i, std::size_t j) const;
+  [[nodiscard]] PairModel make_pair_model(std::size_t i, std::size_t j) const;
+  [[nodiscard]] const PairModel& model_of_pair(std::size_t k) const { return models_[u(pair_model_[k])]; }
+  [[nodiscard]] const PairModel& wall_model(std::size_t wall, std::size_t p) const {
+    return wall_models_[u(wall_row_[p]) * def_.walls.size() + wall];
+  }
+  void place_members(Body& b, double& max_d2, double& sum_d2);  // sub-sphere x, v, w from the body state
+  void stage_reduce_bodies(StepContext& ctx);
+  void integrate_bodies_first(StepContext& ctx, double& max_d2, double& sum_d2);
+  void integrate_bodies_second(const StepContext& ctx);
+  void remove_body(std::size_t body, const StepContext& ctx);
 
   StepContext make_context() const;
   void stage_detect(StepContext& ctx);
@@ -217,8 +284,10 @@ class World {
   bool forces_valid_ = false;
   bool list_dirty_ = true;
 
-  std::vector<PairModel> models_;       // by model_index (species pair, frozen flags)
-  std::vector<PairModel> wall_models_;  // by wall * n_species + species
+  std::vector<PairModel> models_;       // by model_index: species pairs first, then cached sub-sphere pairs
+  std::unordered_map<std::uint64_t, int> model_cache_;  // (kind_i, kind_j) -> models_ index
+  std::vector<PairModel> wall_models_;  // by wall_row * n_walls + wall (rows: species, then sub-spheres)
+  std::vector<int> wall_row_;           // per particle: its species, or n_species + sub-sphere ordinal
   std::vector<WallState> wall_now_;
 
   // Structure of arrays (hot fields first).
@@ -239,6 +308,12 @@ class World {
   std::vector<std::vector<ContactHistory>> wall_hist_;
   std::vector<std::vector<Vec3>> wall_f_;
   std::vector<std::vector<double>> wall_delta_;
+
+  std::vector<Body> bodies_;
+  std::vector<int> body_of_;            // per particle, -1 for a free sphere
+  std::vector<int> member_ordinal_;     // per particle, its index among all sub-spheres (-1: free sphere)
+  std::vector<double> member_gamma_;    // per sub-sphere ordinal: site Gamma (NaN: the species' value)
+  std::size_t n_members_ = 0;
 
   std::vector<RemovedParticle> removed_;
   double max_overlap_step_ = 0.0;

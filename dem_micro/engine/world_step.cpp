@@ -85,7 +85,7 @@ StepContext World::make_context() const {
 }
 
 void World::rebuild(StepContext& ctx) {
-  list_.build(NeighborInput{x_, r_, flags_, skin_});
+  list_.build(NeighborInput{x_, r_, flags_, skin_, bodies_.empty() ? std::span<const int>{} : std::span<const int>(body_of_)});
   if (ctx.parallel) list_.build_incidence(x_.size());
   x_build_ = x_;
   const std::size_t np = list_.size();
@@ -126,9 +126,15 @@ void World::stage_detect(StepContext& ctx) {
       if (dom.policy == Domain::Policy::Throw) {
         std::ostringstream os;
         os.precision(9);
-        os << "step " << ctx.step << ": particle " << p << " left the domain at (" << x_[p].x() << ", " << x_[p].y()
-           << ", " << x_[p].z() << ") m";
+        os << "step " << ctx.step << ": particle " << p;
+        if (flags_[p] & kMember) os << " (a sub-sphere of body " << body_of_[p] << ")";
+        os << " left the domain at (" << x_[p].x() << ", " << x_[p].y() << ", " << x_[p].z() << ") m";
         throw SimulationError(SimulationError::Kind::LeftDomain, ctx.step, static_cast<int>(p), -1, -1, os.str());
+      }
+      if (flags_[p] & kMember) {  // a body leaves as a whole
+        remove_body(u(body_of_[p]), ctx);
+        need = true;
+        continue;
       }
       removed_.push_back(RemovedParticle{static_cast<int>(p), ctx.step, x_[p]});
       flags_[p] |= kRemoved;
@@ -146,7 +152,7 @@ void World::stage_detect(StepContext& ctx) {
 void World::throw_pair_error(std::size_t k, const StepContext& ctx) const {
   const int i = list_.owner[k];
   const int j = list_.partner[k];
-  const double R_star = models_[model_index(u(i), u(j))].cs.R_star;
+  const double R_star = model_of_pair(k).cs.R_star;
   const double delta = pair_delta_[k];
   std::ostringstream os;
   os.precision(9);
@@ -232,14 +238,13 @@ void World::stage_contact_forces(StepContext& ctx) {
 }
 
 void World::wall_forces(std::size_t p, StepContext& ctx, double& max_delta) {
-  const std::size_t ns = def_.species.size();
   for (std::size_t wi = 0; wi < def_.walls.size(); ++wi) {
     ContactHistory& h = wall_hist_[wi][p];
     if (flags_[p] & (kFrozen | kRemoved)) continue;
     const WallState& ws = wall_now_[wi];
     const WallGap g = wall_gap(def_.walls[wi], ws, x_[p], r_[p]);
     if (g.delta < 0.0 && !h.touching) continue;
-    const PairModel& mod = wall_models_[wi * ns + u(sp_[p])];
+    const PairModel& mod = wall_model(wi, p);
     const double li = r_[p] - 0.5 * g.delta;
     const Vec3 contact_point = x_[p] + li * g.n;
     ContactKinematics k;
@@ -329,6 +334,7 @@ void World::stage_integrate_first(StepContext& ctx) {
   double max_d2 = 0.0;
   double sum_d2 = 0.0;
   auto body = [&](std::size_t p, double& m, double& sum) {
+    if (flags_[p] & kMember) return;  // moved with its body below
     v_[p] += (h * inv_m_[p]) * f_[p];
     w_[p] += (h * inv_i_[p]) * t_[p];
     x_[p] += dt * v_[p];
@@ -342,6 +348,7 @@ void World::stage_integrate_first(StepContext& ctx) {
   } else {
     for (std::size_t p = 0; p < n; ++p) body(p, max_d2, sum_d2);
   }
+  if (!bodies_.empty()) integrate_bodies_first(ctx, max_d2, sum_d2);
   ctx.max_displacement2 = max_d2;
   ctx.displacement2_sum = sum_d2;
 }
@@ -371,6 +378,7 @@ void World::stage_integrate_second(const StepContext& ctx) {
       throw SimulationError(SimulationError::Kind::NonFinite, ctx.step, static_cast<int>(p), -1, -1, os.str());
     }
   }
+  if (!bodies_.empty()) integrate_bodies_second(ctx);
 }
 
 void World::step() { run(1); }
@@ -380,6 +388,7 @@ void World::evaluate_forces() {
   stage_detect(ctx);
   stage_contact_forces(ctx);
   stage_reduce(ctx);
+  if (!bodies_.empty()) stage_reduce_bodies(ctx);
   max_overlap_step_ = ctx.max_overlap;
   forces_valid_ = true;
 }
@@ -393,6 +402,7 @@ void World::run(std::int64_t n_steps) {
       stage_detect(ctx);
       stage_contact_forces(ctx);
       stage_reduce(ctx);
+      if (!bodies_.empty()) stage_reduce_bodies(ctx);
       forces_valid_ = true;
     }
     stage_integrate_first(ctx);
@@ -402,6 +412,7 @@ void World::run(std::int64_t n_steps) {
     stage_detect(ctx);
     stage_contact_forces(ctx);
     stage_reduce(ctx);
+    if (!bodies_.empty()) stage_reduce_bodies(ctx);
     stage_integrate_second(ctx);
     max_overlap_step_ = ctx.max_overlap;
     if (ctx.max_overlap > max_overlap_peak_) max_overlap_peak_ = ctx.max_overlap;

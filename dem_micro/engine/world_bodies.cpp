@@ -1,0 +1,254 @@
+// SPDX-License-Identifier: MIT
+// Rigid multisphere bodies in the World (DESIGN.md §3 "Integration", §4). Sub-spheres are
+// ordinary particles for detection and the pair law (so the hierarchical grid and the contact
+// history serve them unchanged, keyed by sub-sphere), flagged kMember, with zero particle mass:
+// their bodies hold mass, inertia and momentum. A step of a free body:
+//   first half   F, tau of the last evaluation -> rigid_body first_half (half kick, drift, NO_SQUISH)
+//                -> sub-sphere centres x + R r_k, velocities v + w x R r_k, spins w
+//   forces       the pair law on every listed pair, as for spheres
+//   reduce       F = sum f_k, tau = sum (c_k - x) x f_k + t_k (t_k: the torque about c_k that the
+//                sphere path accumulates), plus M g; ascending sub-sphere order (deterministic)
+//   second half  rigid_body second_half, then sub-sphere velocities again.
+#include "dem_micro/engine/world.hpp"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace admix::dem {
+namespace {
+
+std::string body_item(std::size_t body, std::size_t sub) {
+  std::ostringstream os;
+  os << "add_body: body " << body << " sub-sphere " << sub;
+  return os.str();
+}
+
+}  // namespace
+
+int World::add_body(const BodyDef& b) {
+  const std::size_t id = bodies_.size();
+  const std::string what = "add_body: body " + std::to_string(id);
+  if (b.species < 0 || u(b.species) >= def_.species.size())
+    throw std::invalid_argument(what + ": species index " + std::to_string(b.species) + " does not exist");
+  if (b.offsets.empty()) throw std::invalid_argument(what + ": no sub-spheres");
+  if (b.offsets.size() != b.radii.size())
+    throw std::invalid_argument(what + ": " + std::to_string(b.offsets.size()) + " offsets but " +
+                                std::to_string(b.radii.size()) + " radii");
+  if (!b.site_work_of_adhesion.empty() && b.site_work_of_adhesion.size() != b.radii.size())
+    throw std::invalid_argument(what + ": " + std::to_string(b.site_work_of_adhesion.size()) +
+                                " site energies for " + std::to_string(b.radii.size()) + " sub-spheres");
+  const Species& sp = def_.species[u(b.species)];
+  if (!b.site_work_of_adhesion.empty() && !(sp.work_of_adhesion > 0.0))
+    throw std::invalid_argument(what + ": site energies need the species' work_of_adhesion > 0 (species '" + sp.name +
+                                "')");
+  for (std::size_t k = 0; k < b.radii.size(); ++k) {
+    if (!(b.radii[k] > 0.0) || !std::isfinite(b.radii[k]))
+      throw std::invalid_argument(body_item(id, k) + ": radius must be > 0 (got " + std::to_string(b.radii[k]) + ")");
+    if (!b.offsets[k].allFinite()) throw std::invalid_argument(body_item(id, k) + ": offset must be finite");
+    if (!b.site_work_of_adhesion.empty() &&
+        !(b.site_work_of_adhesion[k] > 0.0 && std::isfinite(b.site_work_of_adhesion[k])))
+      throw std::invalid_argument(body_item(id, k) + ": site work of adhesion must be > 0");
+  }
+  if (!b.position.allFinite() || !b.velocity.allFinite() || !b.omega.allFinite())
+    throw std::invalid_argument(what + ": position and velocities must be finite");
+
+  Body body;
+  body.species = b.species;
+  body.offsets = b.offsets;
+  body.frozen = b.frozen;
+  // make_rigid_body validates mass, inertia and the quaternion.
+  body.state = make_rigid_body(b.mass, b.principal_inertia, b.position, b.orientation,
+                               b.frozen ? Vec3::Zero() : b.velocity, b.frozen ? Vec3::Zero() : b.omega);
+  body.first = static_cast<int>(x_.size());
+  body.count = static_cast<int>(b.radii.size());
+
+  const std::size_t nw = def_.walls.size();
+  const std::size_t ns = def_.species.size();
+  for (std::size_t k = 0; k < b.radii.size(); ++k) {
+    const double r = b.radii[k];
+    x_.push_back(Vec3::Zero());
+    v_.push_back(Vec3::Zero());
+    w_.push_back(Vec3::Zero());
+    f_.push_back(Vec3::Zero());
+    t_.push_back(Vec3::Zero());
+    r_.push_back(r);
+    m_.push_back(0.0);
+    inv_m_.push_back(0.0);
+    inv_i_.push_back(0.0);
+    sp_.push_back(b.species);
+    flags_.push_back(static_cast<std::uint8_t>(kMember | (b.frozen ? kFrozen : 0)));
+    x_build_.push_back(Vec3::Zero());
+    if (!f_ext_.empty()) f_ext_.push_back(Vec3::Zero());
+    body_of_.push_back(static_cast<int>(id));
+    member_ordinal_.push_back(static_cast<int>(n_members_));
+    member_gamma_.push_back(b.site_work_of_adhesion.empty() ? std::numeric_limits<double>::quiet_NaN()
+                                                            : b.site_work_of_adhesion[k]);
+    wall_row_.push_back(static_cast<int>(ns + n_members_));
+    ++n_members_;
+    // Wall models of this sub-sphere: R* = its radius, m* = the body's mass, site Gamma if any.
+    for (std::size_t wi = 0; wi < nw; ++wi) {
+      const WallDef& wall = def_.walls[wi];
+      std::optional<double> gamma;
+      if (!b.site_work_of_adhesion.empty()) {
+        gamma = make_wall_pair_material(sp, wall.material, wall.work_of_adhesion).gamma *
+                std::sqrt(b.site_work_of_adhesion[k] / sp.work_of_adhesion);
+      }
+      PairModel pmod;
+      pmod.pm = make_wall_pair_material(sp, wall.material, wall.work_of_adhesion, gamma);
+      pmod.cs = make_contact_scale(pmod.pm, r, b.mass);
+      if (!(skin_ > pmod.cs.delta_C))
+        throw std::invalid_argument(body_item(id, k) + ": pull-off distance on wall '" + wall.name +
+                                    "' exceeds the neighbour skin");
+      wall_models_.push_back(pmod);
+    }
+    for (std::size_t wi = 0; wi < nw; ++wi) {
+      wall_hist_[wi].push_back(ContactHistory{});
+      wall_f_[wi].push_back(Vec3::Zero());
+      wall_delta_[wi].push_back(0.0);
+    }
+  }
+  bodies_.push_back(std::move(body));
+  double unused_max = 0.0;
+  double unused_sum = 0.0;
+  place_members(bodies_.back(), unused_max, unused_sum);
+  for (int p = bodies_.back().first; p < bodies_.back().first + bodies_.back().count; ++p) x_build_[u(p)] = x_[u(p)];
+
+  // Size levels must cover the sub-sphere radii.
+  std::vector<double> radii;
+  for (const Species& s : def_.species) radii.push_back(s.radius);
+  for (std::size_t p = 0; p < r_.size(); ++p) {
+    if (flags_[p] & kMember) radii.push_back(r_[p]);
+  }
+  list_.set_levels(radii, skin_);
+  list_dirty_ = true;
+  forces_valid_ = false;
+  return static_cast<int>(id);
+}
+
+World::PairModel World::make_pair_model(std::size_t i, std::size_t j) const {
+  const std::size_t ns = def_.species.size();
+  // Species-pair material (validated once in the constructor), then the sub-sphere geometry.
+  PairModel mod = models_[((u(sp_[i]) * ns + u(sp_[j])) * 2) * 2];
+  auto effective_mass = [&](std::size_t p) {
+    if (flags_[p] & kFrozen) return std::numeric_limits<double>::infinity();
+    return (flags_[p] & kMember) ? bodies_[u(body_of_[p])].state.mass : m_[p];
+  };
+  auto site_factor = [&](std::size_t p) {
+    if (!(flags_[p] & kMember)) return 1.0;
+    const double g = member_gamma_[u(member_ordinal_[p])];
+    return std::isnan(g) ? 1.0 : std::sqrt(g / def_.species[u(sp_[p])].work_of_adhesion);
+  };
+  mod.pm.gamma *= site_factor(i) * site_factor(j);
+  const double mi = effective_mass(i);
+  const double mj = effective_mass(j);
+  const double m_star = std::isinf(mi) ? mj : (std::isinf(mj) ? mi : mi * mj / (mi + mj));
+  const double R_star = r_[i] * r_[j] / (r_[i] + r_[j]);
+  mod.cs = make_contact_scale(mod.pm, R_star, m_star);
+  return mod;
+}
+
+Vec3 World::body_omega(int body) const { return angular_velocity(bodies_[u(body)].state); }
+
+void World::place_members(Body& b, double& max_d2, double& sum_d2) {
+  const Eigen::Matrix3d R = rotation_matrix(b.state);
+  const Vec3 w = angular_velocity(b.state);
+  for (int k = 0; k < b.count; ++k) {
+    const std::size_t p = u(b.first + k);
+    const Vec3 r = R * b.offsets[u(k)];
+    x_[p] = b.state.position + r;
+    v_[p] = b.state.velocity + w.cross(r);
+    w_[p] = w;
+    const double d2 = (x_[p] - x_build_[p]).squaredNorm();
+    max_d2 = d2 > max_d2 ? d2 : max_d2;
+    sum_d2 += d2;
+  }
+}
+
+void World::set_body_pose(int body, const Vec3& position, const Eigen::Quaterniond& orientation) {
+  Body& b = bodies_[u(body)];
+  if (!position.allFinite() || !(orientation.norm() > 0.0))
+    throw std::invalid_argument("set_body_pose: body " + std::to_string(body) + ": non-finite pose");
+  // L is kept in the space frame; the angular velocity follows from the new orientation.
+  b.state.position = position;
+  b.state.orientation = orientation.normalized();
+  double unused_max = 0.0;
+  double unused_sum = 0.0;
+  place_members(b, unused_max, unused_sum);
+  list_dirty_ = true;
+  forces_valid_ = false;
+}
+
+void World::set_body_velocity(int body, const Vec3& velocity, const Vec3& omega) {
+  Body& b = bodies_[u(body)];
+  if (b.frozen || b.removed) return;
+  if (!velocity.allFinite() || !omega.allFinite())
+    throw std::invalid_argument("set_body_velocity: body " + std::to_string(body) + ": non-finite velocity");
+  b.state = make_rigid_body(b.state.mass, b.state.principal_inertia, b.state.position, b.state.orientation, velocity,
+                            omega);
+  double unused_max = 0.0;
+  double unused_sum = 0.0;
+  place_members(b, unused_max, unused_sum);
+}
+
+void World::stage_reduce_bodies(StepContext& ctx) {
+  (void)ctx;
+  const bool grav = def_.options.gravity.has_value();
+  for (Body& b : bodies_) {
+    b.wrench = BodyWrench{};
+    if (b.frozen || b.removed) continue;
+    for (int k = 0; k < b.count; ++k) {
+      const std::size_t p = u(b.first + k);
+      add_sub_sphere_wrench(b.wrench, b.state, x_[p], f_[p], t_[p]);
+    }
+    if (grav) b.wrench.force += b.state.mass * *def_.options.gravity;
+  }
+}
+
+void World::integrate_bodies_first(StepContext& ctx, double& max_d2, double& sum_d2) {
+  for (Body& b : bodies_) {
+    if (b.frozen || b.removed) continue;
+    first_half(b.state, b.wrench.force, b.wrench.torque, ctx.dt);
+    place_members(b, max_d2, sum_d2);
+  }
+}
+
+void World::integrate_bodies_second(const StepContext& ctx) {
+  for (std::size_t bi = 0; bi < bodies_.size(); ++bi) {
+    Body& b = bodies_[bi];
+    if (b.frozen || b.removed) continue;
+    second_half(b.state, b.wrench.force, b.wrench.torque, ctx.dt);
+    if (!b.state.velocity.allFinite() || !b.state.angular_momentum.allFinite()) {
+      std::ostringstream os;
+      os << "step " << ctx.step << ": body " << bi << " (particles " << b.first << ".." << b.first + b.count - 1
+         << ") has a non-finite velocity or angular momentum";
+      throw SimulationError(SimulationError::Kind::NonFinite, ctx.step, b.first, -1, -1, os.str());
+    }
+    const Eigen::Matrix3d R = rotation_matrix(b.state);
+    const Vec3 w = angular_velocity(b.state);
+    for (int k = 0; k < b.count; ++k) {
+      const std::size_t p = u(b.first + k);
+      v_[p] = b.state.velocity + w.cross(R * b.offsets[u(k)]);
+      w_[p] = w;
+    }
+  }
+}
+
+void World::remove_body(std::size_t body, const StepContext& ctx) {
+  Body& b = bodies_[body];
+  if (b.removed) return;
+  b.removed = true;
+  b.state.velocity.setZero();
+  b.state.angular_momentum.setZero();
+  for (int k = 0; k < b.count; ++k) {
+    const std::size_t p = u(b.first + k);
+    if (flags_[p] & kRemoved) continue;
+    removed_.push_back(RemovedParticle{static_cast<int>(p), ctx.step, x_[p]});
+    flags_[p] |= kRemoved;
+    v_[p].setZero();
+    w_[p].setZero();
+    for (std::size_t wi = 0; wi < wall_hist_.size(); ++wi) wall_hist_[wi][p] = ContactHistory{};
+  }
+}
+
+}  // namespace admix::dem
