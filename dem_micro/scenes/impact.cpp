@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: MIT
-// Impact scene (DESIGN.md §5, §6; Paper III of the thesis): agglomerate against a frozen sphere,
-// metrics per impact (damage ratio, capture ratio, largest fragment, fragment sizes, DBSCAN
+// Impact scene (DESIGN.md §5, §6; Paper III of the thesis): agglomerate against a frozen sphere
+// or multisphere carrier, metrics per impact (damage ratio, capture ratio, largest fragment, fragment sizes, DBSCAN
 // clusters, collision number of Moreno-Atanasio and Ghadiri 2006, max overlap), and the seeded
 // parallel sweep over speeds x directions.
 #include "dem_micro/scenes/impact.hpp"
 
 #include "dem_micro/scenes/metrics.hpp"
+#include "dem_micro/scenes/peak_size.hpp"
 #include "dem_micro/scenes/seeded_random.hpp"
 
 #include <omp.h>
@@ -15,6 +16,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -90,15 +92,54 @@ void validate_impact(const Agglomerate& agglomerate, const ImpactDef& def) {
     fail("step controls must be positive (fixed_steps >= 0, max_steps, check_interval, stable_checks >= 1)");
   if (def.snapshot_interval < 0 || def.snapshot_impacts < 0) fail("snapshot settings must be >= 0");
   if (def.dbscan_min_points < 1) fail("dbscan_min_points must be >= 1");
+  if (def.peak_interval < 1) fail("peak_interval must be >= 1");
+  for (const CarrierTarget& c : def.carriers) {
+    const std::string who = "carrier '" + c.name + "'";
+    if (c.offsets.empty() || c.offsets.size() != c.radii.size())
+      fail(who + ": sub-sphere offsets and radii must be non-empty and of equal length");
+    if (!c.site_work_of_adhesion.empty() && c.site_work_of_adhesion.size() != c.radii.size())
+      fail(who + ": site energies and sub-spheres differ in number");
+    if (c.mesh.faces.empty()) fail(who + ": no surface mesh (needed for the normalised peak size)");
+    if (!(c.equivalent_radius > 0.0)) fail(who + ": the volume-equivalent radius must be positive");
+    if (c.descriptors.size() != c.descriptor_names.size()) fail(who + ": descriptor names and values differ in number");
+  }
   validate_agglomerate(agglomerate, def.max_initial_overlap_fraction);
 }
 
-ImpactOutcome run_impact(const Agglomerate& agg, const ImpactDef& def, int speed_index, int direction_index) {
+int impact_count(const ImpactDef& def) {
+  return std::max<int>(1, static_cast<int>(def.carriers.size())) * static_cast<int>(def.speeds.size()) * def.n_directions;
+}
+
+double multisphere_start_distance(const Agglomerate& agg, const CarrierTarget& carrier, const V3& dir, double gap) {
+  V3 c = V3::Zero();
+  for (const auto& x : agg.positions) c += x;
+  c /= static_cast<double>(agg.positions.size());
+  // Primary p at q_p - s dir, sub-sphere k at o_k: with w = q_p - o_k, |w - s dir|^2 = L^2 has
+  // roots s = d.w +- sqrt((d.w)^2 - |w|^2 + L^2); coming in from s = +inf, the pair first reaches
+  // separation L at the larger root (no real root: the line misses this pair).
+  double s_first = -std::numeric_limits<double>::infinity();
+  for (std::size_t p = 0; p < agg.positions.size(); ++p) {
+    const V3 q = agg.positions[p] - c;
+    for (std::size_t k = 0; k < carrier.offsets.size(); ++k) {
+      const V3 w = q - carrier.offsets[k];
+      const double L = agg.radii[p] + carrier.radii[k] + gap;
+      const double b = dir.dot(w);
+      const double disc = b * b - w.squaredNorm() + L * L;
+      if (disc >= 0.0) s_first = std::max(s_first, b + std::sqrt(disc));
+    }
+  }
+  if (!std::isfinite(s_first)) fail("carrier '" + carrier.name + "': the agglomerate's path misses the carrier");
+  return s_first;
+}
+
+ImpactOutcome run_impact(const Agglomerate& agg, const ImpactDef& def, int speed_index, int direction_index,
+                         int carrier_index) {
   const auto t_wall = std::chrono::steady_clock::now();
   const int n = static_cast<int>(agg.positions.size());
   const double speed = def.speeds.at(static_cast<std::size_t>(speed_index));
   const std::uint64_t seed = impact_seed(def.master_seed, static_cast<std::uint64_t>(direction_index));
   const V3 dir = def.fixed_direction ? V3(def.fixed_direction->normalized()) : direction_from_seed(seed);
+  const CarrierTarget* body = def.carriers.empty() ? nullptr : &def.carriers.at(static_cast<std::size_t>(carrier_index));
 
   WorldDef wd;
   wd.species = {agg.primary, def.target};
@@ -109,37 +150,75 @@ ImpactOutcome run_impact(const Agglomerate& agg, const ImpactDef& def, int speed
   wd.options.threads = 1;
   World world(std::move(wd));
 
-  // Agglomerate centred at -(R_c + R_out + gap) dir: its nearest surface point is `gap` from
-  // the carrier's surface along the line of centres.
   V3 c = V3::Zero();
   for (const auto& x : agg.positions) c += x;
   c /= n;
-  double r_out = 0.0;
-  for (std::size_t k = 0; k < agg.positions.size(); ++k)
-    r_out = std::max(r_out, (agg.positions[k] - c).norm() + agg.radii[k]);
-  const V3 shift = -(def.target.radius + r_out + def.gap) * dir - c;
+  V3 shift;
+  if (body) {
+    // The leading primaries come within `gap` of the nearest sub-sphere on the way in.
+    shift = -multisphere_start_distance(agg, *body, dir, def.gap) * dir - c;
+  } else {
+    // Agglomerate centred at -(R_c + R_out + gap) dir: its nearest surface point is `gap` from
+    // the carrier's surface along the line of centres.
+    double r_out = 0.0;
+    for (std::size_t k = 0; k < agg.positions.size(); ++k)
+      r_out = std::max(r_out, (agg.positions[k] - c).norm() + agg.radii[k]);
+    shift = -(def.target.radius + r_out + def.gap) * dir - c;
+  }
   for (const auto& x : agg.positions) world.add_sphere(SphereDef{.species = 0, .position = x + shift, .velocity = speed * dir});
-  world.add_sphere(SphereDef{.species = 1, .position = V3::Zero(), .frozen = true});
+  if (body) {
+    BodyDef b;
+    b.species = 1;
+    b.offsets = body->offsets;
+    b.radii = body->radii;
+    b.site_work_of_adhesion = body->site_work_of_adhesion;
+    b.mass = body->mass;
+    b.principal_inertia = body->principal_inertia;
+    b.frozen = true;
+    world.add_body(b);
+  } else {
+    world.add_sphere(SphereDef{.species = 1, .position = V3::Zero(), .frozen = true});
+  }
 
   ImpactOutcome out;
+  out.carrier_index = body ? carrier_index : 0;
   out.speed_index = speed_index;
   out.direction_index = direction_index;
   out.initial_contacts = static_cast<std::int64_t>(contacts_from_positions(agg.positions, agg.radii, 0.0).size());
-  const bool snapshots = def.snapshot_interval > 0 && direction_index + speed_index * def.n_directions < def.snapshot_impacts;
+  const int global_index = (out.carrier_index * static_cast<int>(def.speeds.size()) + speed_index) * def.n_directions +
+                           direction_index;
+  const bool snapshots = def.snapshot_interval > 0 && global_index < def.snapshot_impacts;
   if (snapshots) out.snapshots.push_back(take_snapshot(world));
 
-  // Advance to the next check or snapshot, whichever comes first.
+  // Deepest penetration (peak size): the lowest carrier contact point along u = -dir over the
+  // impact, sampled every peak_interval steps. A contact point lies on the sub-sphere's surface,
+  // x_k + R_k (x_p - x_k) / |x_p - x_k|.
+  const V3 up = -dir;
+  double deepest = std::numeric_limits<double>::infinity();
+  auto sample_peak = [&] {
+    for (const ContactInfo& ci : world.contacts(true)) {
+      const bool i_drug = ci.i < n, j_drug = ci.j < n;
+      if (i_drug == j_drug) continue;
+      const int p = i_drug ? ci.i : ci.j, k = i_drug ? ci.j : ci.i;
+      const V3 d = world.position(p) - world.position(k);
+      const double len = d.norm();
+      if (!(len > 0.0)) continue;
+      deepest = std::min(deepest, up.dot(world.position(k) + world.radius(k) / len * d));
+    }
+  };
+
+  // Advance to the next check, snapshot or peak sample, whichever comes first.
+  auto next_multiple = [&](std::int64_t every) { return (world.step_count() / every + 1) * every; };
   auto advance_to = [&](std::int64_t target_step) {
     while (world.step_count() < target_step) {
       std::int64_t next = target_step;
-      if (snapshots) {
-        const std::int64_t ns = (world.step_count() / def.snapshot_interval + 1) * def.snapshot_interval;
-        next = std::min(next, ns);
-      }
+      if (snapshots) next = std::min(next, next_multiple(def.snapshot_interval));
+      if (body) next = std::min(next, next_multiple(def.peak_interval));
       const double cpu0 = thread_cpu_seconds();
       world.run(next - world.step_count());
       out.engine_cpu_seconds += thread_cpu_seconds() - cpu0;
       if (snapshots && world.step_count() % def.snapshot_interval == 0) out.snapshots.push_back(take_snapshot(world));
+      if (body && world.step_count() % def.peak_interval == 0) sample_peak();
     }
   };
 
@@ -168,8 +247,12 @@ ImpactOutcome run_impact(const Agglomerate& agg, const ImpactDef& def, int speed
   const double diameter = 2.0 * agg.primary.radius;
 
   records::ImpactRecord& r = out.record;
-  r.carrier_id = 0;
-  r.carrier_name = def.carrier_name;
+  r.carrier_id = body ? body->id : 0;
+  r.carrier_name = body ? body->name : def.carrier_name;
+  if (body) {
+    r.descriptor_names = body->descriptor_names;
+    r.carrier_descriptors = body->descriptors;
+  }
   r.speed_m_s = speed;
   r.direction = {dir[0], dir[1], dir[2]};
   r.seed = seed;
@@ -187,7 +270,14 @@ ImpactOutcome run_impact(const Agglomerate& agg, const ImpactDef& def, int speed
   r.n_fragments = frag.n_fragments;
   r.fragment_sizes = frag.sizes;
   r.n_dbscan_clusters = dbscan(final_positions, diameter, def.dbscan_min_points).n_clusters;
-  r.normalised_peak_size = 1.0;  // a sphere by definition (DESIGN.md §4)
+  if (body) {
+    sample_peak();
+    // NaN when the agglomerate never touched the carrier (no engaged segment: 0/0).
+    r.normalised_peak_size = std::isfinite(deepest) ? normalised_peak_size(body->mesh, up, deepest, body->equivalent_radius)
+                                                    : std::numeric_limits<double>::quiet_NaN();
+  } else {
+    r.normalised_peak_size = 1.0;  // a sphere by definition (DESIGN.md §4)
+  }
   r.max_overlap_m = world.max_overlap_peak();
   r.steps = world.step_count();
   out.particle_steps = static_cast<double>(n) * static_cast<double>(world.step_count());
@@ -200,7 +290,7 @@ ImpactOutcome run_impact(const Agglomerate& agg, const ImpactDef& def, int speed
 ImpactSweep run_impact_sweep(const Agglomerate& agg, const ImpactDef& def, const ImpactProgress& progress) {
   validate_impact(agg, def);
   const int n_speeds = static_cast<int>(def.speeds.size());
-  const int total = n_speeds * def.n_directions;
+  const int total = impact_count(def);
   ImpactSweep sweep;
   sweep.impacts.resize(static_cast<std::size_t>(total));
   std::exception_ptr error;
@@ -214,14 +304,16 @@ ImpactSweep run_impact_sweep(const Agglomerate& agg, const ImpactDef& def, const
 #pragma omp critical(admix_impact_error)
     skip = static_cast<bool>(error);
     if (skip) continue;
-    const int s = k / def.n_directions;
+    const int ci = k / (n_speeds * def.n_directions);
+    const int s = (k / def.n_directions) % n_speeds;
     const int d = k % def.n_directions;
     try {
-      sweep.impacts[static_cast<std::size_t>(k)] = run_impact(agg, def, s, d);
+      sweep.impacts[static_cast<std::size_t>(k)] = run_impact(agg, def, s, d, ci);
     } catch (const std::exception& e) {
       std::ostringstream os;
-      os << "impact " << k << " (speed " << def.speeds[static_cast<std::size_t>(s)] << " m/s, direction " << d
-         << ") stopped: " << e.what();
+      os << "impact " << k << " (";
+      if (!def.carriers.empty()) os << "carrier " << def.carriers[static_cast<std::size_t>(ci)].name << ", ";
+      os << "speed " << def.speeds[static_cast<std::size_t>(s)] << " m/s, direction " << d << ") stopped: " << e.what();
 #pragma omp critical(admix_impact_error)
       if (!error) error = std::make_exception_ptr(std::runtime_error(os.str()));
     }

@@ -1,9 +1,19 @@
 // SPDX-License-Identifier: MIT
-// The impact scene (DESIGN.md §5 "Impact test", Paper III of the thesis): a frozen spherical
-// target carrier at the origin; the agglomerate starts `gap` outside it and moves at speed V
-// towards the carrier's centre from directions drawn uniformly on the sphere (seeded); the run
-// ends when the fragments have separated (the contact state no longer changes) or after a set
-// number of steps. Per impact it fills a records::ImpactRecord with the metrics of §6.
+// The impact scene (DESIGN.md §5 "Impact test", Paper III of the thesis): a frozen target
+// carrier at the origin, either one sphere or, for each of a list of multisphere carriers, a
+// frozen rigid body (World::add_body) with its centre of mass at the origin; the agglomerate
+// starts `gap` outside it and moves at speed V towards the carrier's centre of mass from
+// directions drawn uniformly on the sphere (seeded); the run ends when the fragments have
+// separated (the contact state no longer changes) or after a set number of steps. Per impact it
+// fills a records::ImpactRecord with the metrics of §6 and, for a multisphere carrier, the
+// normalised peak size (peak_size.hpp).
+//
+// Multisphere carriers keep one fixed pose (body frame = world frame: principal axes along x, y,
+// z) for every impact. As in the thesis, the randomness is in the directions, uniform on the
+// sphere, which samples the carrier's surface exactly as random orientations with one fixed
+// direction would; a fixed pose also gives one posed mesh per carrier for the peak size and for
+// ParaView, and the same 30 directions on every carrier of a set (common random numbers across
+// shapes, which the factorial comparison benefits from).
 //
 // Sweeps run impacts in parallel over OpenMP threads; each impact is one serial world seeded by
 // (master seed, direction index) alone, so the table does not depend on the thread count. The
@@ -13,6 +23,7 @@
 
 #include "dem_micro/dem.hpp"
 #include "dem_micro/scenes/agglomerate.hpp"
+#include "dem_micro/shapes/triangle_mesh.hpp"
 #include "records/impact_record.hpp"
 
 #include <cstdint>
@@ -23,9 +34,33 @@
 
 namespace admix::dem {
 
+// A multisphere target carrier, posed: body frame = world frame, centre of mass at the origin.
+struct CarrierTarget {
+  std::string name;
+  int id = 0;                              // index in its carrier set
+  std::vector<Eigen::Vector3d> offsets;    // sub-sphere centres, body frame, m
+  std::vector<double> radii;               // m
+  std::vector<double> site_work_of_adhesion;  // optional per sub-sphere Gamma (BodyDef), J/m^2
+  double mass = 0.0;                       // kg (unused by a frozen body, checked by the engine)
+  Eigen::Vector3d principal_inertia = Eigen::Vector3d::Zero();
+  shapes::TriangleMesh mesh;               // the carrier surface in the body frame (peak size)
+  double equivalent_radius = 0.0;          // volume-equivalent radius, m (peak-size reference sphere)
+  std::vector<std::string> descriptor_names;
+  std::vector<double> descriptors;         // the carrier's row in its set
+};
+
 struct ImpactDef {
-  Species target{};  // the carrier sphere: radius, density (unused: frozen), material, Gamma_cc
+  // The carrier sphere: radius, density (unused: frozen), material, Gamma_cc. With multisphere
+  // carriers only the material and Gamma_cc are used (the bodies' own geometry replaces the radius).
+  Species target{};
   std::string carrier_name = "sphere";
+  // Multisphere carriers; empty: the sphere above. Impacts are carrier-major:
+  // impact = (carrier * n_speeds + speed_index) * n_directions + direction, and every carrier
+  // sees the same directions.
+  std::vector<CarrierTarget> carriers;
+  // Steps between samples of the deepest carrier contact point (for the normalised peak size of
+  // multisphere carriers).
+  std::int64_t peak_interval = 50;
   std::optional<double> gamma_carrier_drug;  // Gamma_fc; default sqrt(Gamma_ff Gamma_cc)
   std::vector<double> speeds{1.0};           // m/s, > 0
   int n_directions = 30;
@@ -66,6 +101,7 @@ struct ParticleSnapshot {
 
 struct ImpactOutcome {
   records::ImpactRecord record;
+  int carrier_index = 0;  // into ImpactDef::carriers (0 for the sphere)
   int speed_index = 0;
   int direction_index = 0;
   std::int64_t initial_contacts = 0;  // C_0
@@ -76,7 +112,8 @@ struct ImpactOutcome {
 };
 
 struct ImpactSweep {
-  std::vector<ImpactOutcome> impacts;  // speed-major: impact = speed_index * n_directions + direction
+  // Carrier-major, then speed: impact = (carrier * n_speeds + speed_index) * n_directions + direction.
+  std::vector<ImpactOutcome> impacts;
   double particle_steps = 0.0;
   double compute_seconds = 0.0;        // engine time summed over impacts (one thread each)
   double cpu_seconds = 0.0;            // the impacts' thread CPU time over their steps
@@ -88,8 +125,20 @@ struct ImpactSweep {
 // Checks the definition and the agglomerate (std::invalid_argument naming the item).
 void validate_impact(const Agglomerate& agglomerate, const ImpactDef& def);
 
-// One impact; direction from impact_seed(master_seed, direction_index).
-ImpactOutcome run_impact(const Agglomerate& agglomerate, const ImpactDef& def, int speed_index, int direction_index);
+// One impact; direction from impact_seed(master_seed, direction_index); carrier_index into
+// def.carriers (ignored for the sphere target).
+ImpactOutcome run_impact(const Agglomerate& agglomerate, const ImpactDef& def, int speed_index, int direction_index,
+                         int carrier_index = 0);
+
+// Impacts in a sweep: carriers (at least 1) x speeds x directions.
+int impact_count(const ImpactDef& def);
+
+// Start of an impact on a multisphere carrier: the distance s such that the agglomerate, its
+// centroid moved to -s dir and moving along +dir (unit), first comes within `gap` of the carrier
+// (the true union of sub-spheres, not a bounding sphere): the largest root over primaries p and
+// sub-spheres k of |q_p - s dir - o_k| = r_p + R_k + gap, q_p relative to the centroid.
+double multisphere_start_distance(const Agglomerate& agglomerate, const CarrierTarget& carrier,
+                                  const Eigen::Vector3d& dir, double gap);
 
 // Progress of a sweep: impacts finished and in all (called from worker threads, serialised).
 using ImpactProgress = std::function<void(int done, int total)>;

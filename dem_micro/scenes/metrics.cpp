@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -140,6 +141,38 @@ double radius_of_gyration(std::span<const Eigen::Vector3d> positions) {
 
 double coordination_number(int n, std::size_t n_contacts) {
   return n > 0 ? 2.0 * static_cast<double>(n_contacts) / n : 0.0;
+}
+
+Distribution summarise(std::span<const double> values) {
+  std::vector<double> v;
+  for (double x : values)
+    if (!std::isnan(x)) v.push_back(x);
+  Distribution d;
+  d.count = static_cast<int>(v.size());
+  if (v.empty()) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    d.mean = d.sd = d.min = d.q25 = d.median = d.q75 = d.max = nan;
+    return d;
+  }
+  std::sort(v.begin(), v.end());
+  double sum = 0.0;
+  for (double x : v) sum += x;
+  d.mean = sum / static_cast<double>(v.size());
+  double ss = 0.0;
+  for (double x : v) ss += (x - d.mean) * (x - d.mean);
+  d.sd = v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1)) : 0.0;
+  auto quantile = [&](double p) {
+    const double rank = p * static_cast<double>(v.size() - 1);
+    const auto lo = static_cast<std::size_t>(std::floor(rank));
+    const std::size_t hi = std::min(lo + 1, v.size() - 1);
+    return v[lo] + (rank - static_cast<double>(lo)) * (v[hi] - v[lo]);
+  };
+  d.min = v.front();
+  d.q25 = quantile(0.25);
+  d.median = quantile(0.5);
+  d.q75 = quantile(0.75);
+  d.max = v.back();
+  return d;
 }
 
 }  // namespace admix::dem

@@ -94,4 +94,20 @@ double radius_of_gyration(std::span<const Eigen::Vector3d> positions);
 // Mean number of contacts per primary, 2 C / N.
 double coordination_number(int n, std::size_t n_contacts);
 
+// Distribution of a per-impact quantity over a group of impacts (per carrier, per speed):
+// sample mean and standard deviation (n - 1), and quantiles by linear interpolation between
+// order statistics (Hyndman and Fan 1996, type 7: q(p) at rank p (n - 1)). NaN values are left
+// out (count says how many remained); with none left every field is NaN.
+struct Distribution {
+  int count = 0;
+  double mean = 0.0;
+  double sd = 0.0;  // 0 for one value
+  double min = 0.0;
+  double q25 = 0.0;
+  double median = 0.0;
+  double q75 = 0.0;
+  double max = 0.0;
+};
+Distribution summarise(std::span<const double> values);
+
 }  // namespace admix::dem

@@ -1,17 +1,28 @@
 // SPDX-License-Identifier: MIT
-// `admix impact CONFIG`: impacts of an agglomerate on a frozen spherical carrier from N seeded
-// directions at a list of speeds (dem_micro/scenes/impact.hpp; DESIGN.md §5, §6). The
+// `admix impact CONFIG`: impacts of an agglomerate on a frozen carrier from N seeded directions
+// at a list of speeds (dem_micro/scenes/impact.hpp; DESIGN.md §5, §6). The carrier is the sphere
+// of [carrier] or, with carrier.set, each named multisphere carrier of a stored set (HDF5 from
+// `admix carriers`, or a carriers config built on the fly into <output stem>_carriers.h5). The
 // agglomerate is read from agglomerate.file or built from [primary]/[agglomerate] as `admix
 // agglomerate` does. Results: the impact table (/impacts, pipeline/io/impact_table.hpp), the
 // agglomerate (/agglomerate), particle snapshots of the first impacts (/particles/impact_<k>,
-// H5MD) and provenance. JSON: n_impacts, capture_ratio_mean, largest_fragment_mean,
-// damage_ratio_mean, particle_steps_per_s (plus max_overlap_m, output).
+// H5MD, with /particles/impact_<k>/carrier naming the carrier), the posed carrier meshes
+// (/carriers/<name>/{vertices,triangles}, body frame = world frame, for `admix export-vtk`), the
+// per-carrier, per-speed distributions (/observables/impact_sweep/by_carrier) and provenance.
+// JSON: n_impacts, capture_ratio_mean, largest_fragment_mean, damage_ratio_mean,
+// particle_steps_per_s (plus max_overlap_m, steps_mean, steps_max, impacts_at_max_steps, output) and, one entry per (carrier, speed) row in
+// carrier-major order, by_carrier_id, by_carrier_speed_m_s, capture_ratio_by_carrier_{mean, sd,
+// q25, median, q75}, largest_fragment_by_carrier_{...}, peak_size_by_carrier_{mean, median};
+// carrier_names lists the carriers (comma-separated, in the order of the rows) and
+// carrier_sub_spheres their sphere counts.
 #include "pipeline/commands/dem_keys.hpp"
 #include "pipeline/commands/registry.hpp"
 
 #include "dem_micro/scenes/impact.hpp"
 #include "pipeline/commands/progress.hpp"
+#include "dem_micro/scenes/metrics.hpp"
 #include "pipeline/io/agglomerate_io.hpp"
+#include "pipeline/io/carrier_io.hpp"
 #include "pipeline/io/impact_table.hpp"
 #include "pipeline/io/particle_snapshots.hpp"
 #include "pipeline/io/provenance.hpp"
@@ -34,9 +45,15 @@ Schema impact_schema() {
   s.add(Key{.path = "agglomerate.file", .type = Type::String, .optional = true,
             .doc = "stored agglomerate (HDF5 from `admix agglomerate`); absent: build one from [primary]/[agglomerate]"});
   add_agglomerate_keys(s);
-  add_species_keys(s, "carrier", 50e-6, "target carrier sphere (frozen)");
+  add_species_keys(s, "carrier", 50e-6,
+                   "target carrier (frozen): a sphere of this radius, or with carrier.set the material of the bodies");
   s.add(Key{.path = "carrier.name", .type = Type::String, .default_value = std::string("sphere"),
-            .doc = "carrier name in the impact table"});
+            .doc = "carrier name in the impact table (sphere target)"});
+  s.add(Key{.path = "carrier.set", .type = Type::String, .optional = true,
+            .doc = "multisphere carriers: a set from `admix carriers` (.h5), or a carriers config (.toml) built on the "
+                   "fly into <output stem>_carriers.h5; absent: the sphere"});
+  s.add(Key{.path = "carrier.names", .type = Type::StringList, .optional = true,
+            .doc = "carriers of the set, in this order; absent or [\"all\"]: every carrier in id order"});
   const dem::ImpactDef d;
   s.add(Key{.path = "impact.speeds", .type = Type::RealList, .unit = "m/s", .default_value = std::vector<double>{1.0},
             .min = 0.0, .min_exclusive = true, .doc = "impact speeds V"});
@@ -69,6 +86,8 @@ Schema impact_schema() {
             .doc = "refuse an agglomerate whose primaries overlap by more than this fraction of the radius"});
   s.add(Key{.path = "impact.dbscan_min_points", .type = Type::Integer, .default_value = std::int64_t{d.dbscan_min_points},
             .min = 1.0, .doc = "DBSCAN MinPts (eps = one primary diameter)"});
+  s.add(Key{.path = "impact.peak_interval", .type = Type::Integer, .default_value = d.peak_interval, .min = 1.0,
+            .doc = "steps between samples of the deepest carrier contact (normalised peak size, multisphere carriers)"});
   s.add(Key{.path = "snapshots.interval", .type = Type::Integer, .default_value = std::int64_t{0}, .min = 0.0,
             .doc = "steps between particle snapshots; 0: none"});
   s.add(Key{.path = "snapshots.impacts", .type = Type::Integer, .default_value = std::int64_t{1}, .min = 0.0,
@@ -103,6 +122,7 @@ dem::ImpactDef read_impact_def(const config::Config& c) {
   d.max_steps = c.integer("impact.max_steps");
   d.max_initial_overlap_fraction = c.real("impact.max_initial_overlap_fraction");
   d.dbscan_min_points = static_cast<int>(c.integer("impact.dbscan_min_points"));
+  d.peak_interval = c.integer("impact.peak_interval");
   d.snapshot_interval = c.integer("snapshots.interval");
   d.snapshot_impacts = static_cast<int>(c.integer("snapshots.impacts"));
   return d;
@@ -114,10 +134,54 @@ double mean_of(const std::vector<dem::ImpactOutcome>& v, double records::ImpactR
   return v.empty() ? 0.0 : s / static_cast<double>(v.size());
 }
 
+// The carrier set file: carrier.set itself, or for a carriers config the set it builds (with
+// the seeded `admix carriers`, meshes as STL/OFF not written) beside the result.
+std::filesystem::path carrier_set_file(const config::Config& cfg, const std::filesystem::path& out_path) {
+  const std::filesystem::path set = cfg.string("carrier.set");
+  if (set.extension() != ".toml") return set;
+  if (!std::filesystem::exists(set)) throw config::InputError({cfg.error("carrier.set", set.string() + ": file not found")});
+  const Command carriers = make_carriers_command();
+  const config::Config ccfg = config::load_config(carriers.schema(), set, {"output.meshes=false"});
+  CommonOptions copts;
+  copts.config_file = set;
+  copts.output = out_path.parent_path() / (out_path.stem().string() + "_carriers.h5");
+  copts.quiet = true;
+  copts.threads = 1;  // one carrier after another; the impacts are what the threads are for
+  if (carriers.run(ccfg, copts) != 0) throw std::runtime_error("building the carrier set " + set.string() + " failed");
+  return copts.output;
+}
+
+// The named carriers of the set (all of them for none or ["all"]); an unknown name is an error at
+// carrier.names (or carrier.set) naming the file and the carriers it has.
+std::vector<io::StoredCarrier> read_carriers(const config::Config& cfg, const std::filesystem::path& file) {
+  std::vector<std::string> names;
+  try {
+    names = io::carrier_names(file);
+  } catch (const std::invalid_argument& e) {
+    throw config::InputError({cfg.error("carrier.set", e.what())});
+  }
+  const bool all = !cfg.has("carrier.names") || (cfg.strings("carrier.names").size() == 1 && cfg.strings("carrier.names")[0] == "all");
+  if (!all) names = cfg.strings("carrier.names");
+  if (names.empty()) throw config::InputError({cfg.error("carrier.names", "at least one carrier name is needed")});
+  std::vector<io::StoredCarrier> out;
+  std::vector<config::Diagnostic> errors;
+  for (const auto& name : names) {
+    try {
+      out.push_back(io::read_carrier(file, name));
+    } catch (const std::invalid_argument& e) {
+      errors.push_back(cfg.error(cfg.has("carrier.names") ? "carrier.names" : "carrier.set", e.what()));
+    }
+  }
+  if (!errors.empty()) throw config::InputError(errors);
+  return out;
+}
+
 void write_snapshots(io::H5Writer& w, const dem::ImpactOutcome& o, int impact, const dem::Agglomerate& agg,
-                     double carrier_radius) {
+                     const dem::ImpactDef& def) {
   const std::string group = fmt::format("impact_{:04d}", impact);
   const std::size_t n = agg.positions.size();
+  std::vector<double> carrier_radii{def.target.radius};
+  if (!def.carriers.empty()) carrier_radii = def.carriers[static_cast<std::size_t>(o.carrier_index)].radii;
   for (const auto& s : o.snapshots) {
     io::ParticleFrame f;
     f.step = s.step;
@@ -127,12 +191,101 @@ void write_snapshots(io::H5Writer& w, const dem::ImpactOutcome& o, int impact, c
       f.velocity.insert(f.velocity.end(), {s.velocity[k][0], s.velocity[k][1], s.velocity[k][2]});
     }
     f.radius = agg.radii;
-    f.radius.push_back(carrier_radius);
+    f.radius.insert(f.radius.end(), carrier_radii.begin(), carrier_radii.end());
     f.species.assign(n, 0);
-    f.species.push_back(1);
-    for (std::size_t k = 0; k <= n; ++k) f.id.push_back(static_cast<std::int64_t>(k));
+    f.species.resize(f.radius.size(), 1);
+    for (std::size_t k = 0; k < f.radius.size(); ++k) f.id.push_back(static_cast<std::int64_t>(k));
     io::append_particle_frame(w, group, f);
   }
+  w.write("/particles/" + group + "/carrier", o.record.carrier_name);
+}
+
+// Posed carrier meshes and sub-spheres, where `admix export-vtk` finds them.
+void write_carrier_meshes(io::H5Writer& w, const std::vector<dem::CarrierTarget>& carriers) {
+  for (const auto& c : carriers) {
+    const std::string g = "/carriers/" + c.name;
+    std::vector<double> v;
+    for (const auto& x : c.mesh.vertices) v.insert(v.end(), {x[0], x[1], x[2]});
+    std::vector<std::int64_t> t;
+    for (const auto& f : c.mesh.faces) t.insert(t.end(), {f[0], f[1], f[2]});
+    w.write(g + "/vertices", v, {c.mesh.vertices.size(), 3});
+    w.write(g + "/triangles", t, {c.mesh.faces.size(), 3});
+    std::vector<double> o;
+    for (const auto& x : c.offsets) o.insert(o.end(), {x[0], x[1], x[2]});
+    w.write(g + "/sub_spheres/offsets_m", o, {c.offsets.size(), 3});
+    w.write(g + "/sub_spheres/radii_m", c.radii);
+    w.attribute(g + "/vertices", "frame", std::string("body frame = world frame: centre of mass at the origin, principal axes along x, y, z"));
+    w.attribute(g + "/vertices", "unit", std::string("m"));
+    w.write(g + "/id", static_cast<std::int64_t>(c.id));
+  }
+}
+
+// Per (carrier, speed) distributions of the per-impact outcomes.
+struct GroupSummary {
+  int carrier_id = 0;
+  std::string carrier;
+  double speed = 0.0;
+  dem::Distribution capture, largest, peak;
+};
+
+std::vector<GroupSummary> summarise_groups(const dem::ImpactSweep& sweep, const dem::ImpactDef& def) {
+  std::vector<GroupSummary> out;
+  const std::size_t nd = static_cast<std::size_t>(def.n_directions);
+  for (std::size_t start = 0; start < sweep.impacts.size(); start += nd) {
+    std::vector<double> cap, lf, pk;
+    for (std::size_t k = start; k < start + nd; ++k) {
+      cap.push_back(sweep.impacts[k].record.capture_ratio);
+      lf.push_back(sweep.impacts[k].record.largest_fragment_fraction);
+      pk.push_back(sweep.impacts[k].record.normalised_peak_size);
+    }
+    const auto& r0 = sweep.impacts[start].record;
+    out.push_back({r0.carrier_id, r0.carrier_name, r0.speed_m_s, dem::summarise(cap), dem::summarise(lf), dem::summarise(pk)});
+  }
+  return out;
+}
+
+void write_group_summaries(io::H5Writer& w, const std::string& g, const std::vector<GroupSummary>& groups) {
+  std::vector<std::string> names;
+  std::vector<std::int64_t> ids;
+  std::vector<double> speeds;
+  for (const auto& s : groups) {
+    names.push_back(s.carrier);
+    ids.push_back(s.carrier_id);
+    speeds.push_back(s.speed);
+  }
+  w.write(g + "/carrier_name", names);
+  w.write(g + "/carrier_id", ids);
+  w.write(g + "/speed_m_s", speeds);
+  w.attribute(g + "/speed_m_s", "meaning",
+              std::string("one row per (carrier, speed), carrier-major; per quantity: count, mean, sd (n-1), min, "
+                          "q25, median, q75, max over the directions (quantiles: linear, Hyndman-Fan type 7); NaN "
+                          "peak sizes (no carrier contact) left out"));
+  auto column = [&](const std::string& q, dem::Distribution GroupSummary::*field) {
+    std::vector<double> mean, sd, mn, q25, med, q75, mx;
+    std::vector<std::int64_t> count;
+    for (const auto& s : groups) {
+      const dem::Distribution& d = s.*field;
+      count.push_back(d.count);
+      mean.push_back(d.mean);
+      sd.push_back(d.sd);
+      mn.push_back(d.min);
+      q25.push_back(d.q25);
+      med.push_back(d.median);
+      q75.push_back(d.q75);
+      mx.push_back(d.max);
+    }
+    w.write(g + "/" + q + "/count", count);
+    w.write(g + "/" + q + "/mean", mean);
+    w.write(g + "/" + q + "/sd", sd);
+    w.write(g + "/" + q + "/min", mn);
+    w.write(g + "/" + q + "/q25", q25);
+    w.write(g + "/" + q + "/median", med);
+    w.write(g + "/" + q + "/q75", q75);
+    w.write(g + "/" + q + "/max", mx);
+  };
+  column("capture_ratio", &GroupSummary::capture);
+  column("largest_fragment_fraction", &GroupSummary::largest);
+  column("normalised_peak_size", &GroupSummary::peak);
 }
 
 int run_impact_command(const config::Config& cfg, const CommonOptions& opts) {
@@ -141,6 +294,11 @@ int run_impact_command(const config::Config& cfg, const CommonOptions& opts) {
   def.threads = opts.threads > 0 ? opts.threads : omp_get_max_threads();
   const auto out_path = output_path(opts, cfg.string("output.file"));
 
+  // Carriers first: a wrong name fails before the agglomerate is built.
+  if (cfg.has("carrier.set")) {
+    const std::filesystem::path set = carrier_set_file(cfg, out_path);
+    for (const auto& c : read_carriers(cfg, set)) def.carriers.push_back(io::impact_target(c));
+  }
   dem::Agglomerate agg;
   if (cfg.has("agglomerate.file")) {
     agg = io::read_agglomerate(cfg.string("agglomerate.file"));
@@ -150,7 +308,7 @@ int run_impact_command(const config::Config& cfg, const CommonOptions& opts) {
   dem::validate_impact(agg, def);  // before anything is written
 
   io::H5Writer w(out_path);
-  const int total = static_cast<int>(def.speeds.size()) * def.n_directions;
+  const int total = dem::impact_count(def);
   Progress progress("impacts", total, opts.quiet);
   const dem::ImpactSweep sweep = dem::run_impact_sweep(agg, def, [&](int done, int) { progress.update(done); });
   progress.finish();
@@ -166,8 +324,11 @@ int run_impact_command(const config::Config& cfg, const CommonOptions& opts) {
   io::write_agglomerate(w, agg);
   for (std::size_t k = 0; k < sweep.impacts.size(); ++k)
     if (!sweep.impacts[k].snapshots.empty())
-      write_snapshots(w, sweep.impacts[k], static_cast<int>(k), agg, def.target.radius);
+      write_snapshots(w, sweep.impacts[k], static_cast<int>(k), agg, def);
+  write_carrier_meshes(w, def.carriers);
   const std::string g = "/observables/impact_sweep";
+  const std::vector<GroupSummary> groups = summarise_groups(sweep, def);
+  write_group_summaries(w, g + "/by_carrier", groups);
   w.write(g + "/particle_steps", sweep.particle_steps);
   w.write(g + "/engine_seconds", sweep.compute_seconds);
   w.write(g + "/particle_steps_per_s", sweep.particle_steps_per_s());
@@ -188,6 +349,14 @@ int run_impact_command(const config::Config& cfg, const CommonOptions& opts) {
   const double capture = mean_of(sweep.impacts, &records::ImpactRecord::capture_ratio);
   const double largest = mean_of(sweep.impacts, &records::ImpactRecord::largest_fragment_fraction);
   const double damage = mean_of(sweep.impacts, &records::ImpactRecord::damage_ratio);
+  // Steps per impact, and how many impacts ended at the cap rather than with a steady contact state.
+  double steps_mean = 0.0, steps_max = 0.0;
+  int at_cap = 0;
+  for (const auto& o : sweep.impacts) {
+    steps_mean += static_cast<double>(o.record.steps) / static_cast<double>(sweep.impacts.size());
+    steps_max = std::max(steps_max, static_cast<double>(o.record.steps));
+    if (def.fixed_steps == 0 && o.record.steps >= def.max_steps) ++at_cap;
+  }
   JsonLine json;
   json.add("n_impacts", total)
       .add("capture_ratio_mean", capture)
@@ -196,22 +365,70 @@ int run_impact_command(const config::Config& cfg, const CommonOptions& opts) {
       .add("particle_steps_per_s", sweep.particle_steps_per_s())
       .add("particle_steps_per_cpu_s", sweep.particle_steps_per_cpu_s())
       .add("max_overlap_m", max_overlap)
+      .add("steps_mean", steps_mean)
+      .add("steps_max", steps_max)
+      .add("impacts_at_max_steps", at_cap)
       .add("n_primaries", agg.n_particles)
       .add("output", out_path.string());
+  {
+    std::string names, last;
+    std::vector<double> ids, speeds;
+    std::vector<double> cm, cs, c25, c50, c75, lm, ls, l25, l50, l75, pm, p50;
+    for (const auto& gs : groups) {
+      if (ids.empty() || gs.carrier != last) names += (ids.empty() ? "" : ",") + gs.carrier;
+      last = gs.carrier;
+      ids.push_back(gs.carrier_id);
+      speeds.push_back(gs.speed);
+      cm.push_back(gs.capture.mean);
+      cs.push_back(gs.capture.sd);
+      c25.push_back(gs.capture.q25);
+      c50.push_back(gs.capture.median);
+      c75.push_back(gs.capture.q75);
+      lm.push_back(gs.largest.mean);
+      ls.push_back(gs.largest.sd);
+      l25.push_back(gs.largest.q25);
+      l50.push_back(gs.largest.median);
+      l75.push_back(gs.largest.q75);
+      pm.push_back(gs.peak.mean);
+      p50.push_back(gs.peak.median);
+    }
+    std::vector<double> sub_spheres;
+    for (const auto& c : def.carriers) sub_spheres.push_back(static_cast<double>(c.radii.size()));
+    if (def.carriers.empty()) sub_spheres.push_back(1.0);
+    json.add("carrier_names", names)
+        .add("carrier_sub_spheres", sub_spheres)
+        .add("by_carrier_id", ids)
+        .add("by_carrier_speed_m_s", speeds)
+        .add("capture_ratio_by_carrier_mean", cm)
+        .add("capture_ratio_by_carrier_sd", cs)
+        .add("capture_ratio_by_carrier_q25", c25)
+        .add("capture_ratio_by_carrier_median", c50)
+        .add("capture_ratio_by_carrier_q75", c75)
+        .add("largest_fragment_by_carrier_mean", lm)
+        .add("largest_fragment_by_carrier_sd", ls)
+        .add("largest_fragment_by_carrier_q25", l25)
+        .add("largest_fragment_by_carrier_median", l50)
+        .add("largest_fragment_by_carrier_q75", l75)
+        .add("peak_size_by_carrier_mean", pm)
+        .add("peak_size_by_carrier_median", p50);
+  }
 
-  std::string summary = fmt::format("{} impacts of a {}-primary agglomerate on a {:.4g} m {} carrier ({} directions, seed {})\n",
-                                    total, agg.n_particles, def.target.radius, def.carrier_name, def.n_directions,
-                                    def.master_seed);
-  summary += "  speed m/s   Delta       capture   largest   damage    fragments\n";
-  for (std::size_t s = 0; s < def.speeds.size(); ++s) {
-    std::vector<dem::ImpactOutcome> at(sweep.impacts.begin() + static_cast<std::ptrdiff_t>(s * def.n_directions),
-                                       sweep.impacts.begin() + static_cast<std::ptrdiff_t>((s + 1) * def.n_directions));
+  const std::string target = def.carriers.empty() ? fmt::format("a {:.4g} m {} carrier", def.target.radius, def.carrier_name)
+                                                  : fmt::format("{} multisphere carriers", def.carriers.size());
+  std::string summary = fmt::format("{} impacts of a {}-primary agglomerate on {} ({} directions, seed {})\n", total,
+                                    agg.n_particles, target, def.n_directions, def.master_seed);
+  summary += "  carrier               speed m/s   Delta       capture (sd)       largest (sd)       damage    fragments  peak\n";
+  const std::size_t nd = static_cast<std::size_t>(def.n_directions);
+  for (std::size_t gi = 0; gi < groups.size(); ++gi) {
+    std::vector<dem::ImpactOutcome> at(sweep.impacts.begin() + static_cast<std::ptrdiff_t>(gi * nd),
+                                       sweep.impacts.begin() + static_cast<std::ptrdiff_t>((gi + 1) * nd));
     double frags = 0.0;
     for (const auto& o : at) frags += o.record.n_fragments;
-    summary += fmt::format("  {:<10.4g}  {:<10.4g}  {:<8.4f}  {:<8.4f}  {:<8.4f}  {:.1f}\n", def.speeds[s],
-                           at.front().record.collision_number, mean_of(at, &records::ImpactRecord::capture_ratio),
-                           mean_of(at, &records::ImpactRecord::largest_fragment_fraction),
-                           mean_of(at, &records::ImpactRecord::damage_ratio), frags / static_cast<double>(at.size()));
+    const GroupSummary& gs = groups[gi];
+    summary += fmt::format("  {:<20}  {:<10.4g}  {:<10.4g}  {:<7.4f} ({:<6.4f})  {:<7.4f} ({:<6.4f})  {:<8.4f}  {:<9.1f}  {:.3f}\n",
+                           gs.carrier, gs.speed, at.front().record.collision_number, gs.capture.mean, gs.capture.sd,
+                           gs.largest.mean, gs.largest.sd, mean_of(at, &records::ImpactRecord::damage_ratio),
+                           frags / static_cast<double>(at.size()), gs.peak.mean);
   }
   summary += fmt::format("  mean: capture {:.4f}, largest fragment {:.4f}, damage {:.4f}; max overlap {:.4g} m; "
                          "{:.4g} particle-steps/s per thread\nwrote {}",
@@ -225,7 +442,7 @@ int run_impact_command(const config::Config& cfg, const CommonOptions& opts) {
 Command make_impact_command() {
   Command c;
   c.name = "impact";
-  c.help = "agglomerate impacts on a frozen spherical carrier from seeded directions at a list of speeds";
+  c.help = "agglomerate impacts on a frozen sphere or multisphere carriers from seeded directions at a list of speeds";
   c.schema = impact_schema;
   c.run = run_impact_command;
   return c;

@@ -101,4 +101,29 @@ StoredCarrier read_carrier(const std::filesystem::path& file, const std::string&
   return c;
 }
 
+dem::shapes::TriangleMesh body_frame_mesh(const StoredCarrier& carrier) {
+  const Eigen::Matrix3d to_body = carrier.body.orientation.conjugate().toRotationMatrix();
+  dem::shapes::TriangleMesh m;
+  m.faces = carrier.mesh.faces;
+  m.vertices.reserve(carrier.mesh.vertices.size());
+  for (const auto& v : carrier.mesh.vertices) m.vertices.push_back(to_body * (v - carrier.body.centre_of_mass));
+  return m;
+}
+
+dem::CarrierTarget impact_target(const StoredCarrier& carrier) {
+  dem::CarrierTarget t;
+  t.name = carrier.name;
+  t.id = carrier.id;
+  t.offsets = carrier.body.offsets;
+  t.radii = carrier.body.radii;
+  t.site_work_of_adhesion = carrier.body.site_surface_energy;
+  t.mass = carrier.body.mass;
+  t.principal_inertia = carrier.body.principal_inertia;
+  t.mesh = body_frame_mesh(carrier);
+  t.equivalent_radius = 0.5 * carrier.equivalent_diameter;
+  t.descriptor_names = carrier.descriptor_names;
+  t.descriptors = carrier.descriptors;
+  return t;
+}
+
 }  // namespace admix::pipeline::io

@@ -6,6 +6,7 @@
 // descriptor row an impact record carries.
 #pragma once
 
+#include "dem_micro/scenes/impact.hpp"
 #include "dem_micro/shapes/multisphere_template.hpp"
 #include "dem_micro/shapes/triangle_mesh.hpp"
 
@@ -32,5 +33,13 @@ std::vector<std::string> carrier_names(const std::filesystem::path& file);
 // One carrier by name; std::invalid_argument naming the file and the carrier when it is absent
 // (listing the names the file has) or has no multisphere body.
 StoredCarrier read_carrier(const std::filesystem::path& file, const std::string& name);
+
+// The mesh moved into the body frame (centre of mass at the origin, principal axes along x, y, z),
+// the frame of the template's sub-sphere offsets: x_body = q^-1 (x_mesh - c).
+dem::shapes::TriangleMesh body_frame_mesh(const StoredCarrier& carrier);
+
+// The impact scene's target: sub-spheres, mass properties, the body-frame mesh, R_eq and the
+// descriptor row.
+dem::CarrierTarget impact_target(const StoredCarrier& carrier);
 
 }  // namespace admix::pipeline::io

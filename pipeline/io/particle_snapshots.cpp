@@ -115,6 +115,7 @@ void write_mesh_vtp(const std::filesystem::path& file, const MeshData& m) {
 void find_meshes(const H5Reader& r, const std::string& path, std::vector<MeshData>& out) {
   if (r.exists(path + "/vertices") && r.exists(path + "/triangles")) {
     MeshData m;
+    m.path = path;
     m.name = path.substr(1);
     for (auto& c : m.name)
       if (c == '/') c = '_';
@@ -148,16 +149,22 @@ VtkExport export_vtk(const std::filesystem::path& h5_file, const std::filesystem
   };
   std::vector<Entry> entries;
   int part = 0;
+  // Frame times of the particle groups that name their carrier, by the carrier's mesh path.
+  std::vector<std::pair<std::string, std::vector<double>>> linked;
   if (r.exists("/particles")) {
     for (const auto& group : r.children("/particles")) {
       const auto frames = read_particle_frames(r, group);
+      std::vector<double> times;
       for (std::size_t k = 0; k < frames.size(); ++k) {
         const std::string name = fmt::format("{}_{}_{:05}.vtp", stem, group, k);
         write_points_vtp(out_dir / name, frames[k]);
         entries.push_back({frames[k].time, part, name});
+        times.push_back(frames[k].time);
         result.files.push_back(out_dir / name);
         ++result.frames;
       }
+      const std::string link = "/particles/" + group + "/carrier";
+      if (r.exists(link)) linked.emplace_back("/carriers/" + r.read_string(link), std::move(times));
       ++part;
     }
   }
@@ -166,9 +173,17 @@ VtkExport export_vtk(const std::filesystem::path& h5_file, const std::filesystem
   for (const auto& m : meshes) {
     const std::string name = fmt::format("{}_{}.vtp", stem, m.name);
     write_mesh_vtp(out_dir / name, m);
-    entries.push_back({0.0, part++, name});
     result.files.push_back(out_dir / name);
     ++result.meshes;
+    if (linked.empty()) {
+      entries.push_back({0.0, part++, name});
+      continue;
+    }
+    for (const auto& [path, times] : linked) {
+      if (path != m.path) continue;
+      for (double t : times) entries.push_back({t, part, name});
+      ++part;  // one part per linked group: each group's frames carry their own carrier
+    }
   }
   if (entries.empty()) throw std::invalid_argument(fmt::format("{}: no /particles or /carriers meshes to export", h5_file.string()));
   const auto pvd = out_dir / (stem + ".pvd");

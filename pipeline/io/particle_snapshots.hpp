@@ -34,7 +34,8 @@ std::vector<ParticleFrame> read_particle_frames(const H5Reader& r, const std::st
 
 // A triangle mesh stored as <path>/vertices [V,3] and <path>/triangles [F,3].
 struct MeshData {
-  std::string name;
+  std::string name;  // the path with '/' -> '_', without the leading '/'
+  std::string path;  // e.g. /carriers/<carrier>
   std::vector<double> vertices;
   std::vector<std::int64_t> triangles;
 };
@@ -47,7 +48,11 @@ struct VtkExport {
 
 // Writes <out_dir>/<stem>_<group>_<frame>.vtp for every particle group and frame, carrier meshes
 // found anywhere under /carriers (groups holding `vertices` and `triangles`) as <stem>_<mesh>.vtp,
-// and one <stem>.pvd indexing all of them by time.
+// and one <stem>.pvd indexing all of them by time. A particle group that names its carrier
+// (/particles/<group>/carrier, as impact results do) gets that carrier's mesh, posed as stored,
+// indexed at each of its frame times, so the static carrier shows at every frame; meshes that no
+// group names are then written but left out of the index (they would all overlap at the origin).
+// Without such links every mesh is indexed once, at time 0.
 VtkExport export_vtk(const std::filesystem::path& h5_file, const std::filesystem::path& out_dir);
 
 }  // namespace admix::pipeline::io
