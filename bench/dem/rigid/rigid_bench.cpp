@@ -20,7 +20,9 @@
 //       touching sub-sphere pair at a sample and none at the previous one) and writes the series
 //       of touching sub-sphere pairs to DIR/admix_touching.txt.
 // Keys: n_side (3), steps (20000), dt (2e-8 s), skin (2e-6 m), max_spheres (150), e (1),
-//       mu (0), speed_min (0.5), speed_max (1.0), seed (2026), sample (0).
+//       mu (0), speed_min (0.5), speed_max (1.0), seed (2026), sample (0), max_overlap (0.5: the
+//       World's runaway guard, delta > max_overlap R* stops the run; it changes no result
+//       unless it fires).
 #include "dem_micro/dem.hpp"
 #include "dem_micro/shapes/carrier_build.hpp"
 
@@ -57,6 +59,7 @@ struct Options {
   double speed_max = 1.0;
   std::uint64_t seed = 2026;
   long sample = 0;
+  double max_overlap = 0.5;  // World's runaway guard, delta > this x R* stops the run
 };
 
 Options parse(int argc, char** argv, int first) {
@@ -78,10 +81,11 @@ Options parse(int argc, char** argv, int first) {
     else if (k == "speed_max") o.speed_max = std::atof(v);
     else if (k == "seed") o.seed = std::strtoull(v, nullptr, 10);
     else if (k == "sample") o.sample = std::atol(v);
+    else if (k == "max_overlap") o.max_overlap = std::atof(v);
     else throw std::invalid_argument("unknown key '" + k + "'");
   }
   if (o.n_side < 1 || o.steps < 1 || !(o.dt > 0) || !(o.skin > 0) || o.max_spheres < 1 || !(o.e > 0 && o.e <= 1) ||
-      o.mu < 0 || !(o.speed_min > 0 && o.speed_max >= o.speed_min) || o.sample < 0)
+      o.mu < 0 || !(o.max_overlap > 0) || !(o.speed_min > 0 && o.speed_max >= o.speed_min) || o.sample < 0)
     throw std::invalid_argument("bad option value (n_side, steps >= 1; dt, skin > 0; 0 < e <= 1; mu >= 0; speeds > 0)");
   return o;
 }
@@ -189,7 +193,7 @@ World make_world(const Options& o, const Scene& s) {
                   .material = {.youngs_modulus = 1e8, .poisson_ratio = 0.3, .restitution = o.e,
                                .sliding_friction = o.mu, .rolling_friction = 0.0},
                   .work_of_adhesion = 0.0};
-  World w(WorldDef{.species = {carrier}, .options = {.dt = o.dt, .skin = o.skin, .threads = 1}});
+  World w(WorldDef{.species = {carrier}, .options = {.dt = o.dt, .skin = o.skin, .max_overlap_fraction = o.max_overlap, .threads = 1}});
   for (const BodyDef& b : s.bodies) (void)w.add_body(b);
   return w;
 }

@@ -24,11 +24,17 @@
 # angular momentum about the origin L = sum (M X x V + L_cm), KE = sum (M V^2/2 + L_cm.w/2);
 # drifts are |P1 - P0| / sum M|V0| and |L1 - L0| / sum(|M X0 x V0| + |L_cm,0|).
 #
+# Overlaps: at E = 1e8 Pa and 1-2 m/s relative speed, the first touch between two small
+# sub-spheres (R* of a few um) can take a body's momentum alone and overlap by 0.5 R* before more
+# sub-spheres engage; admix's runaway guard (0.5 R* by default) then stops the run, which LAMMPS
+# has no counterpart of. The bench sets it to MAX_OVERLAP = 1.0 R* and prints the peak overlap of
+# both codes; the law (Hertz) is the same in both codes at any overlap.
+#
 # Usage: bench/dem/rigid/rigid_vs_lammps.sh [elastic] [damped] [dissipative]   (default: all three)
 # Environment: BUILD_DIR (default build-bench; admix_dem_engine and admix_dem_shapes are built
 #              there), OUT_DIR (default /tmp/admix_rigid_bench), N_SIDE (3: 27 bodies), STEPS
 #              (20000), DT (2e-8 s), SKIN (2e-6 m), MAX_SPHERES (150), REPEATS (3), SAMPLE (20),
-#              LAMMPS_NEIGH (bin or multi), LAMMPS_BOUND (m: shrink-wrapped, the default; f: fixed
+#              MAX_OVERLAP (1.0: admix's runaway guard, see below), LAMMPS_NEIGH (bin or multi), LAMMPS_BOUND (m: shrink-wrapped, the default; f: fixed
 #              box of the half-width that rigid_bench writes to scene.env).
 set -euo pipefail
 
@@ -43,6 +49,7 @@ SKIN="${SKIN:-2e-6}"
 MAX_SPHERES="${MAX_SPHERES:-150}"
 REPEATS="${REPEATS:-3}"
 SAMPLE="${SAMPLE:-20}"
+MAX_OVERLAP="${MAX_OVERLAP:-1.0}"
 LAMMPS_NEIGH="${LAMMPS_NEIGH:-bin}"
 LAMMPS_BOUND="${LAMMPS_BOUND:-m}"
 LAWS=("$@")
@@ -94,7 +101,8 @@ for law in "${LAWS[@]}"; do
     *) echo "rigid_vs_lammps: unknown law $law (elastic, damped or dissipative)" >&2; exit 2 ;;
   esac
   D="$OUT_DIR/$law"; mkdir -p "$D"
-  ARGS=(n_side="$N_SIDE" steps="$STEPS" dt="$DT" skin="$SKIN" max_spheres="$MAX_SPHERES" e="$e_rest" mu="$mu")
+  ARGS=(n_side="$N_SIDE" steps="$STEPS" dt="$DT" skin="$SKIN" max_spheres="$MAX_SPHERES" e="$e_rest" mu="$mu"
+        max_overlap="$MAX_OVERLAP")
   "$EXE" write "$D" "${ARGS[@]}" > "$D/scene.json"
   e_lmp=$(e_lammps "$e_rest")
   LARGS=(-var steps "$STEPS" -var dt "$DT" -var skin "$SKIN" -var E "$E" -var nu "$NU"
@@ -169,7 +177,7 @@ E_STAR = 1e8 / (2.0 * (1.0 - 0.3 ** 2))
 def touch_lammps(path, mol_of, rad_of):
     # Touching pairs per frame (collision onsets between body pairs, mean count over frames after
     # the first) and the Hertz energy (8/15) E* sqrt(R*) delta^(5/2) of the last frame.
-    collisions, prev, n_sum, n_frames, pe = 0, None, 0, 0, 0.0
+    collisions, prev, n_sum, n_frames, pe, peak = 0, None, 0, 0, 0.0, 0.0
     for fr in open(path).read().split("ITEM: TIMESTEP")[1:]:
         pairs, n, pe = set(), 0, 0.0
         for row in fr.split("ITEM: ENTRIES")[1].split("\n")[1:]:
@@ -180,15 +188,16 @@ def touch_lammps(path, mol_of, rad_of):
             n += 1
             if a != b: pairs.add((min(a, b), max(a, b)))
             delta = max(rad_of[i] + rad_of[j] - float(dist), 0.0)
+            peak = max(peak, delta)
             pe += 8.0 / 15.0 * E_STAR * math.sqrt(rad_of[i] * rad_of[j] / (rad_of[i] + rad_of[j])) * delta ** 2.5
         if prev is not None:
             collisions += len(pairs - prev)
             n_sum += n; n_frames += 1
         prev = pairs
-    return collisions, n_sum / max(n_frames, 1), pe
+    return collisions, n_sum / max(n_frames, 1), pe, peak
 
 rows = []
-lr, ar, lb, ab, lm, am, builds, arb = [], [], [], [], [], [], [], []
+lr, ar, lb, ab, lm, am, builds, arb, lw, aw = [], [], [], [], [], [], [], [], [], []
 for r in range(1, reps + 1):
     R = f"{D}/run{r}"
     loop, pct, atoms, nb = lammps_loop(f"{R}/lammps.out")
@@ -196,6 +205,7 @@ for r in range(1, reps + 1):
     nbody = a["n_bodies"]
     lr.append(atoms * steps / (loop * pct)); lb.append(nbody * steps / (loop * pct))
     ar.append(a["sphere_steps_per_cpu_s"]); ab.append(a["body_steps_per_cpu_s"])
+    lw.append(atoms * steps / loop); aw.append(a["sphere_steps_per_s"])
     l_mem, a_mem = open(f"{R}/rss.txt").read().split()
     lm.append(float(l_mem)); am.append(float(a_mem)); builds.append(nb); arb.append(a["rebuilds"])
 med = statistics.median
@@ -219,16 +229,19 @@ for line in open(f"{D}/data.rigid"):
         i, m = s.split(); mol_of[int(i)] = int(m)
     if section == "Atoms # sphere" and s:
         v = s.split(); rad_of[int(v[0])] = 0.5 * float(v[2])
-lc, lt, lpe = touch_lammps(f"{O}/lammps_touch.dump", mol_of, rad_of)
+lc, lt, lpe, lpeak = touch_lammps(f"{O}/lammps_touch.dump", mol_of, rad_of)
 ao = json.loads(open(f"{O}/admix.json").read().strip().splitlines()[-1])
 pl["pe1"], pa["pe1"] = lpe, ao["contact_energy_end_J"]
+pl["peak"], pa["peak"] = lpeak, ao["max_overlap_peak_m"]
 print(f"TABLE| {law} (e {e}, mu {mu}) | LAMMPS | {atoms} | {nbody} | {med(lr):.3e} | {med(lb):.3e} | | {med(lm):.1f} | {med(builds)} |")
 print(f"TABLE| {law} (e {e}, mu {mu}) | admix | {a['n_spheres']} | {nbody} | {med(ar):.3e} | {med(ab):.3e} | {ratio:.2f} | {med(am):.1f} | {med(arb)} |")
-print(f"RATES| {law} | LAMMPS sphere-steps/CPU-s per repeat: {' '.join('%.3e' % x for x in lr)} | admix: {' '.join('%.3e' % x for x in ar)}")
+print(f"RATES| {law} | sub-sphere-steps per CPU-s, each repeat: LAMMPS {' '.join('%.3e' % x for x in lr)}, admix "
+      f"{' '.join('%.3e' % x for x in ar)}; per wall-s, medians: LAMMPS {med(lw):.3e}, admix {med(aw):.3e} "
+      f"(ratio {med(aw) / med(lw):.2f})")
 for name, p, c, t in (("LAMMPS", pl, lc, lt), ("admix", pa, ao["collisions"], ao["mean_touching_pairs"])):
     dE = (p["ke1"] + p["pe1"] - p["ke0"]) / p["ke0"]
     print(f"PHYS| {law} | {name} | {p['ke0']:.6e} | {p['ke1']:.6e} | {p['pe1']:.3e} | {dE:+.2e} | {p['ke_rot1'] / p['ke1']:.3f} | "
-          f"{p['dP']:.2e} | {p['dL']:.2e} | {c} | {t:.1f} |")
+          f"{p['dP']:.2e} | {p['dL']:.2e} | {c} | {t:.1f} | {p['peak'] * 1e6:.2f} |")
 print(f"DET| {law} | observed runs against timed run 1, largest difference of any final body value: LAMMPS {det_l:.1e}, admix {det_a:.1e}")
 print(f"START| {law} | largest |LAMMPS - admix| at step 0 over bodies, columns mass x y z v w L: "
       + " ".join("%.1e" % x for x in start_diff))
@@ -248,8 +261,9 @@ echo "| law | code | sub-spheres | bodies | sub-sphere-steps/CPU-s | body-steps/
 echo "|---|---|---|---|---|---|---|---|---|"
 for row in "${TABLE[@]}"; do echo "$row"; done
 echo
-echo "| law | code | KE start [J] | KE end [J] | contact energy at end [J] | (KE + U) change / KE start | rotational share of KE at end | |dP|/sum M|V| | |dL|/scale | body-body collisions | mean touching sub-sphere pairs |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|"
+echo "| law | code | KE start [J] | KE end [J] | contact energy at end [J] | (KE + U) change / KE start | rotational share of KE at end | |dP|/sum M|V| | |dL|/scale | body-body collisions | mean touching sub-sphere pairs | peak overlap [um] |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
+echo "(peak overlap: admix over every step, LAMMPS over the frames every SAMPLE = $SAMPLE steps)"
 for row in "${PHYS[@]}"; do case "$row" in PHYS\|*) echo "${row#PHYS}" ;; esac; done
 echo
 for row in "${PHYS[@]}"; do case "$row" in START\|*|RATES\|*|END\|*|DET\|*) echo "${row#*| }" ;; esac; done
