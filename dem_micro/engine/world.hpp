@@ -193,6 +193,9 @@ class World {
   // Moves a body rigidly (forces a list rebuild); velocities of a frozen body stay zero.
   void set_body_pose(int body, const Vec3& position, const Eigen::Quaterniond& orientation);
   void set_body_velocity(int body, const Vec3& velocity, const Vec3& omega);
+  // Freezes (velocities zeroed, infinite mass for contacts) or frees a body; contact history is
+  // kept, the contact models (m*) are re-derived at the forced rebuild.
+  void set_body_frozen(int body, bool frozen);
 
   // ---- time ----
   [[nodiscard]] double dt() const { return dt_; }

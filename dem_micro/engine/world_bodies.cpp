@@ -191,6 +191,32 @@ void World::set_body_velocity(int body, const Vec3& velocity, const Vec3& omega)
   place_members(b, unused_max, unused_sum);
 }
 
+void World::set_body_frozen(int body, bool frozen) {
+  Body& b = bodies_[u(body)];
+  if (b.removed || b.frozen == frozen) return;
+  b.frozen = frozen;
+  if (frozen)
+    b.state = make_rigid_body(b.state.mass, b.state.principal_inertia, b.state.position, b.state.orientation,
+                              Vec3::Zero(), Vec3::Zero());
+  for (int k = 0; k < b.count; ++k) {
+    const std::size_t p = u(b.first + k);
+    if (frozen) {
+      flags_[p] |= kFrozen;
+      v_[p].setZero();
+      w_[p].setZero();
+    } else {
+      flags_[p] &= static_cast<std::uint8_t>(~kFrozen);
+    }
+  }
+  // Cached sub-sphere pair models hold m* of the old state (the cache key is the sub-sphere, not
+  // its frozen flag): drop them all; the rebuild derives every listed pair's model again.
+  const std::size_t ns = def_.species.size();
+  models_.resize(ns * ns * 4);
+  model_cache_.clear();
+  list_dirty_ = true;
+  forces_valid_ = false;
+}
+
 void World::stage_reduce_bodies(StepContext& ctx) {
   (void)ctx;
   const bool grav = def_.options.gravity.has_value();

@@ -1,19 +1,24 @@
 // SPDX-License-Identifier: MIT
 // Wall-collision dispersion test (DESIGN.md §5, §6; Paper IV of the thesis): seeded shell
-// placement, the pull onto a frozen carrier, the kinetic-energy stop criterion, the wall impact
-// at each speed on a copy of the built world, and the unit metrics (attachment through the
-// contact graph, carrier contact points, spherical histograms, the JKR work of separation).
+// placement, the pull onto a frozen carrier (sphere or rigid multisphere body), the kinetic-energy
+// stop criterion, the wall impact at each speed on a copy of the built world with the carrier
+// free, and the unit metrics (dispersion_metrics.cpp).
 #include "dem_micro/scenes/dispersion.hpp"
 
-#include "dem_micro/scenes/metrics.hpp"
 #include "dem_micro/scenes/seeded_random.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
-#include <limits>
+#include <exception>
 #include <numbers>
+#include <set>
 #include <sstream>
 #include <stdexcept>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace admix::dem {
 
@@ -26,6 +31,10 @@ constexpr std::uint64_t kShellStream = 0x64697370ULL;  // "disp"
 void fail(const std::string& what) { throw std::invalid_argument("dispersion: " + what); }
 
 std::size_t uz(int k) { return static_cast<std::size_t>(k); }
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
 
 // Uniform-in-volume non-overlapping centres in the shell r_in <= |x| <= r_out (brute-force
 // overlap test: a unit holds at most a few thousand drug).
@@ -58,112 +67,71 @@ std::vector<V3> place_in_shell(int n, double r_drug, double r_in, double r_out, 
   return out;
 }
 
-bool is_carrier(int id, std::span<const int> carrier_ids) {
-  return std::find(carrier_ids.begin(), carrier_ids.end(), id) != carrier_ids.end();
-}
-
-// Drug connected to the carrier (directly or through drug-drug contacts), and the carrier contacts
-// of every drug. Removed particles take part in no contact.
-struct Attachment {
-  std::vector<char> attached;
-  std::vector<int> carrier_contacts;
-  std::vector<IndexPair> drug_edges;
-  std::vector<IndexPair> carrier_edges;  // (drug, carrier id)
-};
-
-Attachment attachment(const World& w, std::span<const ContactInfo> contacts, int n, std::span<const int> carrier_ids) {
-  Attachment a;
-  a.carrier_contacts.assign(uz(n), 0);
-  std::vector<char> direct(uz(n), 0);
-  for (const ContactInfo& c : contacts) {
-    if (!c.touching || w.is_removed(c.i) || w.is_removed(c.j)) continue;
-    const bool i_drug = c.i < n;
-    const bool j_drug = c.j < n;
-    if (i_drug && j_drug) {
-      a.drug_edges.push_back({c.i, c.j});
-    } else if (i_drug != j_drug) {
-      const int d = i_drug ? c.i : c.j;
-      const int o = i_drug ? c.j : c.i;
-      if (!is_carrier(o, carrier_ids)) continue;
-      direct[uz(d)] = 1;
-      ++a.carrier_contacts[uz(d)];
-      a.carrier_edges.push_back({d, o});
-    }
-  }
-  // Connected components of the drug graph; a component touching the carrier is attached.
-  const std::vector<int> label = connected_components(n, a.drug_edges);
-  std::vector<char> comp_attached(uz(n), 0);
-  for (int k = 0; k < n; ++k)
-    if (direct[uz(k)]) comp_attached[uz(label[uz(k)])] = 1;
-  a.attached.assign(uz(n), 0);
-  for (int k = 0; k < n; ++k) a.attached[uz(k)] = comp_attached[uz(label[uz(k)])];
-  return a;
-}
-
-int count_attached(const Attachment& a) {
-  return static_cast<int>(std::count(a.attached.begin(), a.attached.end(), char{1}));
-}
-
 void validate_counts(std::int64_t v, std::int64_t min, const char* what) {
   if (v < min) fail(std::string(what) + " must be >= " + std::to_string(min) + " (got " + std::to_string(v) + ")");
 }
 
+double gamma_carrier_drug(const DispersionDef& d) {
+  return d.gamma_carrier_drug ? *d.gamma_carrier_drug : std::sqrt(d.carrier.work_of_adhesion * d.drug.work_of_adhesion);
+}
+
+ParticleState take_state(const World& w, bool body, int carrier) {
+  ParticleState s;
+  s.step = w.step_count();
+  s.time = w.time();
+  s.position.assign(w.positions().begin(), w.positions().end());
+  s.velocity.assign(w.velocities().begin(), w.velocities().end());
+  s.carrier_position = body ? w.body_state(0).position : w.position(carrier);
+  if (body) s.carrier_orientation = w.body_state(0).orientation;
+  return s;
+}
+
+double unit_kinetic_energy(const World& w) { return w.kinetic_energy_translational() + w.kinetic_energy_rotational(); }
+
+// The carrier's frame now: body frame for a body, the world axes about the centre for a sphere.
+CarrierFrame carrier_frame(const World& w, bool body, int carrier) {
+  CarrierFrame f;
+  if (body) {
+    f.centre = w.body_state(0).position;
+    f.to_frame = w.body_state(0).orientation.conjugate().toRotationMatrix();
+  } else {
+    f.centre = w.position(carrier);
+  }
+  return f;
+}
+
+SiteEnergyCheck site_energy_check(const DispersionDef& def, const UnitMetrics& m) {
+  const DispersionCarrier& b = *def.body;
+  SiteEnergyCheck c;
+  c.input_median = b.site_energy_median;
+  c.input_geometric_sd = b.site_energy_geometric_sd;
+  c.sites = log_stats(b.site_work_of_adhesion);
+  std::vector<double> touched;
+  std::set<int> distinct;
+  for (int site : m.contact_site) {
+    touched.push_back(b.site_work_of_adhesion[uz(site)]);
+    distinct.insert(site);
+  }
+  c.contacted = log_stats(touched);
+  c.r_star = log_stats(m.contact_r_star);
+  c.distinct_sites = static_cast<int>(distinct.size());
+  // ln F_C = ln(1.5 pi Gamma_cd / sqrt(Gamma_cc)) + ln(Gamma_k) / 2 + ln R* (BodyDef site rule).
+  const double median_in = c.input_median > 0.0 ? c.input_median : c.sites.median;
+  c.predicted_median_N = 1.5 * std::numbers::pi * gamma_carrier_drug(def) *
+                         std::sqrt(median_in / def.carrier.work_of_adhesion) * c.r_star.median;
+  const double ls = std::log(c.input_geometric_sd);
+  c.predicted_geometric_sd = std::exp(std::sqrt(0.25 * ls * ls + c.r_star.var_log));
+  c.measured_median_N = m.contact_force.median;
+  c.measured_geometric_sd = m.contact_force.geometric_sd;
+  return c;
+}
+
 }  // namespace
 
-double contact_work_of_separation(const PairMaterial& pm, const ContactScale& cs) {
-  if (!(pm.gamma > 0.0)) return 0.0;
-  const double delta_eq = jkr_overlap(pm, cs, cs.a0);  // zero-force point of the attached branch
-  return -jkr_energy(pm, cs, delta_eq);
-}
-
-AdhesionEnergy adhesion_energy(const World& w, std::span<const ContactInfo> contacts, int n_drug) {
-  AdhesionEnergy e;
-  for (const ContactInfo& c : contacts) {
-    if (!c.touching || w.is_removed(c.i) || w.is_removed(c.j)) continue;
-    const bool i_drug = c.i < n_drug;
-    const bool j_drug = c.j < n_drug;
-    if (!i_drug && !j_drug) continue;  // carrier sub-sphere pairs are not adhesion to break
-    const double work = contact_work_of_separation(w.pair_material(c.i, c.j), w.contact_scale(c.i, c.j));
-    (i_drug && j_drug ? e.drug_drug_J : e.carrier_drug_J) += work;
-    e.total_J += work;
-  }
-  return e;
-}
-
-double energy_ratio(double total_mass, double speed, double adhesion_energy_J) {
-  const double e_impact = 0.5 * total_mass * speed * speed;
-  if (adhesion_energy_J > 0.0) return e_impact / adhesion_energy_J;
-  return e_impact > 0.0 ? std::numeric_limits<double>::infinity() : 0.0;
-}
-
-UnitMetrics measure_unit(const World& w, int n_drug, std::span<const int> carrier_ids, const V3& carrier_centre,
-                         int polar_bins, int azimuth_bins) {
-  const std::vector<ContactInfo> contacts = w.contacts(true);
-  const Attachment a = attachment(w, contacts, n_drug, carrier_ids);
-  UnitMetrics m;
-  m.n_attached = count_attached(a);
-  m.n_detached = n_drug - m.n_attached;
-  m.drug_drug_contacts = static_cast<std::int64_t>(a.drug_edges.size());
-  m.carrier_drug_contacts = static_cast<std::int64_t>(a.carrier_edges.size());
-  m.drug_histogram.assign(uz(polar_bins * azimuth_bins), 0.0);
-  m.force_histogram.assign(uz(polar_bins * azimuth_bins), 0.0);
-  const V3 impact_dir(0.0, 0.0, -1.0);
-  auto bin_of = [&](int d) {
-    const V3 r = (w.position(d) - carrier_centre).normalized();
-    const double theta = std::acos(std::clamp(r.dot(impact_dir), -1.0, 1.0));
-    double phi = std::atan2(r.y(), r.x());
-    if (phi < 0.0) phi += 2.0 * std::numbers::pi;
-    const int ib = std::min(polar_bins - 1, static_cast<int>(theta / std::numbers::pi * polar_bins));
-    const int jb = std::min(azimuth_bins - 1, static_cast<int>(phi / (2.0 * std::numbers::pi) * azimuth_bins));
-    return uz(ib * azimuth_bins + jb);
-  };
-  for (int d = 0; d < n_drug; ++d) {
-    if (!a.attached[uz(d)]) continue;
-    ++m.contact_points[uz(std::min(a.carrier_contacts[uz(d)], 3))];
-    m.drug_histogram[bin_of(d)] += 1.0;
-  }
-  for (const IndexPair& e : a.carrier_edges) m.force_histogram[bin_of(e.i)] += w.contact_scale(e.i, e.j).F_C;
-  return m;
+double bounding_radius(const DispersionCarrier& c) {
+  double r = 0.0;
+  for (std::size_t k = 0; k < c.radii.size(); ++k) r = std::max(r, c.offsets[k].norm() + c.radii[k]);
+  return r;
 }
 
 void validate_dispersion(const DispersionDef& d) {
@@ -175,9 +143,18 @@ void validate_dispersion(const DispersionDef& d) {
   validate_species(d.drug);
   validate_material_named(d.wall_material, d.wall_work_of_adhesion, "wall");
   if (d.gamma_carrier_drug && !(*d.gamma_carrier_drug >= 0.0)) fail("gamma_carrier_drug must be >= 0");
-  const double gamma_cd = d.gamma_carrier_drug ? *d.gamma_carrier_drug
-                                               : std::sqrt(d.carrier.work_of_adhesion * d.drug.work_of_adhesion);
-  if (!(gamma_cd > 0.0)) fail("the carrier-drug work of adhesion must be > 0: without it no drug sticks");
+  if (!(gamma_carrier_drug(d) > 0.0)) fail("the carrier-drug work of adhesion must be > 0: without it no drug sticks");
+  if (d.body) {
+    const DispersionCarrier& b = *d.body;
+    const std::string what = "carrier body '" + b.name + "': ";
+    if (b.radii.empty()) fail(what + "no sub-spheres");
+    if (b.offsets.size() != b.radii.size()) fail(what + "offsets and radii differ in number");
+    if (!b.site_work_of_adhesion.empty() && b.site_work_of_adhesion.size() != b.radii.size())
+      fail(what + "site energies and sub-spheres differ in number");
+    if (!b.site_work_of_adhesion.empty() && !(d.carrier.work_of_adhesion > 0.0))
+      fail(what + "site energies need the carrier's work_of_adhesion > 0");
+    if (!(b.mass > 0.0) || !(b.principal_inertia.minCoeff() > 0.0)) fail(what + "mass and inertia must be > 0");
+  }
   if (!(d.shell_gap >= 0.0) || !(d.shell_thickness > 0.0)) fail("shell_gap must be >= 0 and shell_thickness > 0");
   if (!(d.pull_fraction > 0.0 && d.pull_fraction < 1.0)) fail("pull_fraction must be in (0, 1)");
   if (!(d.ke_tolerance > 0.0)) fail("ke_tolerance must be > 0");
@@ -191,122 +168,166 @@ void validate_dispersion(const DispersionDef& d) {
   validate_counts(d.impact_max_steps, 1, "impact_max_steps");
   validate_counts(d.polar_bins, 1, "polar_bins");
   validate_counts(d.azimuth_bins, 1, "azimuth_bins");
+  validate_counts(d.force_bins, 1, "force_bins");
+  validate_counts(d.threads, 0, "threads");
 }
-
-namespace {
-
-ParticleState take_state(const World& w) {
-  ParticleState s;
-  s.step = w.step_count();
-  s.time = w.time();
-  s.position.assign(w.positions().begin(), w.positions().end());
-  s.velocity.assign(w.velocities().begin(), w.velocities().end());
-  return s;
-}
-
-double drug_kinetic_energy(const World& w) { return w.kinetic_energy_translational() + w.kinetic_energy_rotational(); }
-
-}  // namespace
 
 DispersionResult run_dispersion(const DispersionDef& def, const DispersionProgress& progress) {
   validate_dispersion(def);
+  const auto t_build = std::chrono::steady_clock::now();
   const int n = def.n_drug;
+  const bool body = def.body.has_value();
   const double r_d = def.drug.radius;
-  const double r_c = def.carrier.radius;
-  const double r_in = r_c + r_d + def.shell_gap;
+  const double r_b = body ? bounding_radius(*def.body) : def.carrier.radius;
+  const double r_in = r_b + r_d + def.shell_gap;
   const double r_out = r_in + def.shell_thickness;
   const std::vector<V3> x0 = place_in_shell(n, r_d, r_in, r_out, def.seed);
 
-  // The wall lies below anything the shell can hold; crushed drug leaves through the domain floor.
+  // The wall lies below anything the shell can hold. The domain floor is the wall plane: no
+  // centre reaches it without a runaway overlap; crushed drug is sent below it (see the impacts).
   const double wall_z = -(r_out + r_d + def.wall_gap);
   WorldDef wd;
-  wd.species = {def.drug, def.carrier};
+  Species carrier_species = def.carrier;
+  // A body's species gives material and Gamma_cc; its radius only sizes the time step and the
+  // grid levels, so it is the bounding radius (the drug sets the Rayleigh time).
+  if (body) carrier_species.radius = r_b;
+  wd.species = {def.drug, carrier_species};
   if (def.gamma_carrier_drug)
     wd.pairs.push_back(PairOverride{.species_a = 0, .species_b = 1, .work_of_adhesion = *def.gamma_carrier_drug});
   wd.walls.push_back(WallDef{.name = "target", .kind = WallKind::Plane, .point = V3(0.0, 0.0, wall_z),
                              .direction = V3::UnitZ(), .material = def.wall_material,
                              .work_of_adhesion = def.wall_work_of_adhesion});
-  const double extent = 50.0 * r_c;
-  wd.options.domain = Domain{.lo = V3(-extent, -extent, wall_z + (1.0 - def.crush_fraction) * r_d),
-                             .hi = V3::Constant(extent), .policy = Domain::Policy::Remove};
+  const double extent = 50.0 * r_b;
+  wd.options.domain = Domain{.lo = V3(-extent, -extent, wall_z), .hi = V3::Constant(extent),
+                             .policy = Domain::Policy::Remove};
   wd.options.dt = def.dt;
   wd.options.dt_fraction = def.dt_fraction;
   wd.options.skin = def.skin;
   wd.options.threads = 1;
   World world(std::move(wd));
   for (const V3& x : x0) world.add_sphere(SphereDef{.species = 0, .position = x});
-  const int carrier = world.add_sphere(SphereDef{.species = 1, .position = V3::Zero(), .frozen = true});
-  const std::vector<int> carrier_ids{carrier};
+  int carrier = n;  // the sphere, or the first sub-sphere
+  if (body) {
+    const DispersionCarrier& c = *def.body;
+    BodyDef b;
+    b.species = 1;
+    b.offsets = c.offsets;
+    b.radii = c.radii;
+    b.site_work_of_adhesion = c.site_work_of_adhesion;
+    b.mass = c.mass;
+    b.principal_inertia = c.principal_inertia;
+    b.frozen = true;
+    world.add_body(b);
+  } else {
+    carrier = world.add_sphere(SphereDef{.species = 1, .position = V3::Zero(), .frozen = true});
+  }
 
   // ---- building ----
-  const ContactScale cs_cd = world.contact_scale(0, carrier);
-  const double f_pull = def.pull_fraction * cs_cd.F_C;
+  // Reference carrier-drug contact: R* of the drug on the bounding sphere, the species Gamma_cd
+  // (no site factor), m* = m_drug (frozen carrier). For a sphere it is the actual contact.
+  PairMaterial pm_ref = world.pair_material(0, carrier);
+  pm_ref.gamma = gamma_carrier_drug(def);
+  const ContactScale cs_ref = make_contact_scale(pm_ref, r_d * r_b / (r_d + r_b), world.mass(0));
+  const double f_pull = def.pull_fraction * cs_ref.F_C;
   DispersionResult out;
   out.dt = world.dt();
   out.wall_z_m = wall_z;
   AdhesiveUnit& unit = out.unit;
-  unit.ke_limit_J = def.ke_tolerance * n * cs_cd.F_C * cs_cd.delta_C;
+  unit.bounding_radius_m = r_b;
+  unit.ke_limit_J = def.ke_tolerance * n * cs_ref.F_C * cs_ref.delta_C;
   bool built = false;
   while (world.step_count() < def.build_max_steps) {
-    const Attachment a = attachment(world, world.contacts(true), n, carrier_ids);
-    const bool all_attached = count_attached(a) == n;
-    if (all_attached && world.step_count() > 0 && drug_kinetic_energy(world) < unit.ke_limit_J) {
+    const std::vector<char> attached = attached_drug(world, world.contacts(true), n);
+    const bool all_attached = std::count(attached.begin(), attached.end(), char{1}) == n;
+    if (all_attached && world.step_count() > 0 && unit_kinetic_energy(world) < unit.ke_limit_J) {
       built = true;
       break;
     }
-    // Pull only what is not yet held: attached drug relaxes without a load.
+    // Pull only what is not yet held, towards the centre (of mass, at the origin): attached drug
+    // relaxes without a load.
     for (int k = 0; k < n; ++k) {
-      const V3 to_centre = world.position(carrier) - world.position(k);
-      world.set_external_force(k, a.attached[uz(k)] ? V3::Zero() : V3(f_pull * to_centre.normalized()));
+      const V3 to_centre = -world.position(k);
+      world.set_external_force(k, attached[uz(k)] ? V3::Zero() : V3(f_pull * to_centre.normalized()));
     }
     world.run(std::min(def.build_check_interval, def.build_max_steps - world.step_count()));
     if (progress) progress(0, world.step_count());
   }
   if (!built) {
-    const Attachment a = attachment(world, world.contacts(true), n, carrier_ids);
     std::ostringstream os;
     os << "dispersion: the adhesive unit was not built within build_max_steps = " << def.build_max_steps << " ("
-       << count_attached(a) << " of " << n << " drug attached, kinetic energy " << drug_kinetic_energy(world)
-       << " J, limit " << unit.ke_limit_J << " J); raise build_max_steps or pull_fraction, or give the drug a "
+       << count_attached_drug(world, world.contacts(true), n) << " of " << n << " drug attached, kinetic energy "
+       << unit_kinetic_energy(world) << " J, limit " << unit.ke_limit_J
+       << " J); raise build_max_steps or pull_fraction, or give the drug a "
        << "rolling friction (without it, drug rolling or spinning on the carrier keeps its kinetic energy)";
     throw std::runtime_error(os.str());
   }
   for (int k = 0; k < n; ++k) world.set_external_force(k, V3::Zero());
+  const UnitMetricsOptions mopt{.polar_bins = def.polar_bins, .azimuth_bins = def.azimuth_bins,
+                                .force_bins = def.force_bins};
   unit.steps = world.step_count();
-  unit.kinetic_energy_J = drug_kinetic_energy(world);
+  unit.kinetic_energy_J = unit_kinetic_energy(world);
   unit.drug_positions.assign(world.positions().begin(), world.positions().begin() + n);
-  unit.metrics = measure_unit(world, n, carrier_ids, V3::Zero(), def.polar_bins, def.azimuth_bins);
+  unit.metrics = measure_unit(world, n, carrier_frame(world, body, carrier), mopt);
   unit.adhesion = adhesion_energy(world, world.contacts(true), n);
-  unit.carrier_mass_kg = world.mass(carrier);
+  unit.carrier_mass_kg = body ? def.body->mass : world.mass(carrier);
   for (int k = 0; k < n; ++k) unit.drug_mass_kg += world.mass(k);
+  if (body && !def.body->site_work_of_adhesion.empty()) unit.site_energy = site_energy_check(def, unit.metrics);
+  unit.build_wall_s = seconds_since(t_build);
 
-  // ---- impacts: a copy of the built world per speed ----
-  for (std::size_t s = 0; s < def.speeds.size(); ++s) {
+  // ---- impacts: a copy of the built world per speed, the carrier free ----
+  const double crush_z = wall_z + (1.0 - def.crush_fraction) * r_d;
+  auto impact = [&](std::size_t s) {
+    const auto t_run = std::chrono::steady_clock::now();
     const double v = def.speeds[s];
     World w = world;
-    w.set_frozen(carrier, false);
-    for (int k = 0; k <= n; ++k) {
-      w.set_velocity(k, V3(0.0, 0.0, -v));
+    const V3 vel(0.0, 0.0, -v);
+    if (body) {
+      w.set_body_frozen(0, false);
+      w.set_body_velocity(0, vel, V3::Zero());
+    } else {
+      w.set_frozen(carrier, false);
+      w.set_velocity(carrier, vel);
+      w.set_omega(carrier, V3::Zero());
+    }
+    for (int k = 0; k < n; ++k) {
+      w.set_velocity(k, vel);
       w.set_omega(k, V3::Zero());
     }
     DispersionRun run;
     run.speed_m_s = v;
     run.impact_energy_J = 0.5 * (unit.carrier_mass_kg + unit.drug_mass_kg) * v * v;
     run.energy_ratio = energy_ratio(unit.carrier_mass_kg + unit.drug_mass_kg, v, unit.adhesion.total_J);
-    run.state_before = take_state(w);
+    run.momentum_before = w.linear_momentum();
+    run.state_before = take_state(w, body, carrier);
     w.reset_max_overlap_peak();
     const std::int64_t start = w.step_count();
     int last_attached = -1;
     int unchanged = 0;
+    auto carrier_vz = [&] { return body ? w.body_state(0).velocity.z() : w.velocity(carrier).z(); };
     while (w.step_count() - start < def.impact_max_steps) {
-      w.run(std::min(def.impact_check_interval, def.impact_max_steps - (w.step_count() - start)));
-      if (progress) progress(static_cast<int>(s) + 1, w.step_count() - start);
+      const std::int64_t chunk = std::min(def.impact_check_interval, def.impact_max_steps - (w.step_count() - start));
+      for (std::int64_t k = 0; k < chunk; ++k) {
+        w.step();
+        // A drug pressed between carrier and wall so far that its wall overlap exceeds
+        // crush_fraction x r_drug is taken out: moved below the domain floor, it is removed at the
+        // next step's detection (soft spheres cannot represent a particle ground between two bodies).
+        for (int d = 0; d < n; ++d) {
+          if (w.is_removed(d) || w.position(d).z() >= crush_z) continue;
+          w.set_position(d, V3(w.position(d).x(), w.position(d).y(), wall_z - 2.0 * r_d));
+        }
+      }
+      if (progress) {
+#ifdef _OPENMP
+#pragma omp critical(admix_dispersion_progress)
+#endif
+        progress(static_cast<int>(s) + 1, w.step_count() - start);
+      }
       bool on_wall = false;
-      for (const WallContactInfo& c : w.wall_contacts()) on_wall = on_wall || c.particle == carrier;
+      for (const WallContactInfo& c : w.wall_contacts()) on_wall = on_wall || c.particle >= n;
       // Only the wall (directly or through crushed drug) can turn the carrier round.
-      run.rebounded = !on_wall && w.velocity(carrier).z() > 0.0;
+      run.rebounded = !on_wall && carrier_vz() > 0.0;
       if (!run.rebounded) continue;
-      const int now = count_attached(attachment(w, w.contacts(true), n, carrier_ids));
+      const int now = count_attached_drug(w, w.contacts(true), n);
       unchanged = now == last_attached ? unchanged + 1 : 0;
       last_attached = now;
       if (unchanged >= def.stable_checks) {
@@ -316,12 +337,47 @@ DispersionResult run_dispersion(const DispersionDef& def, const DispersionProgre
     }
     run.steps = w.step_count() - start;
     run.max_overlap_m = w.max_overlap_peak();
-    run.carrier_rebound_velocity_m_s = w.velocity(carrier).z();
-    run.n_crushed = static_cast<int>(w.removed().size());
-    run.after = measure_unit(w, n, carrier_ids, w.position(carrier), def.polar_bins, def.azimuth_bins);
+    run.carrier_rebound_velocity_m_s = carrier_vz();
+    run.carrier_omega_after = body ? w.body_omega(0) : w.omega(carrier);
+    int crushed = 0;
+    for (const RemovedParticle& r : w.removed()) crushed += r.id < n ? 1 : 0;
+    run.n_crushed = crushed;
+    run.after = measure_unit(w, n, carrier_frame(w, body, carrier), mopt);
     run.dispersion_ratio = static_cast<double>(run.after.n_detached) / n;
-    run.state_after = take_state(w);
-    out.runs.push_back(std::move(run));
+    run.state_after = take_state(w, body, carrier);
+    run.wall_s = seconds_since(t_run);
+    return run;
+  };
+
+  const std::size_t ns = def.speeds.size();
+  out.runs.resize(ns);
+  std::vector<std::exception_ptr> errors(ns);
+  int threads = def.threads;
+#ifdef _OPENMP
+  if (threads == 0) threads = omp_get_max_threads();
+#endif
+  threads = std::max(1, std::min(threads, static_cast<int>(ns)));
+  // Each run is a serial world of its own, so the thread count changes nothing in the results.
+#ifdef _OPENMP
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (threads > 1)
+#endif
+  for (std::size_t s = 0; s < ns; ++s) {
+    try {
+      out.runs[s] = impact(s);
+    } catch (...) {
+      errors[s] = std::current_exception();
+    }
+  }
+  for (std::size_t s = 0; s < ns; ++s) {
+    if (!errors[s]) continue;
+    try {
+      std::rethrow_exception(errors[s]);
+    } catch (const std::exception& e) {
+      std::ostringstream os;
+      os << "dispersion: impact at " << def.speeds[s] << " m/s"
+         << (body ? " on carrier '" + def.body->name + "'" : std::string()) << ": " << e.what();
+      throw std::runtime_error(os.str());
+    }
   }
   return out;
 }

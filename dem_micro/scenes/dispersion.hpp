@@ -1,33 +1,57 @@
 // SPDX-License-Identifier: MIT
 // The wall-collision dispersion test (DESIGN.md §5 "Dispersion test", Paper IV of the thesis):
 // an adhesive unit (a carrier with drug particles stuck on it) is built by placing the drug at
-// random (seeded) in a spherical shell around the carrier and dragging it onto the carrier with a
-// weak body force until every drug is attached and the kinetic energy is gone; the unit is then
-// shot normally at a plane wall at a list of speeds. Per run: dispersion ratio (detached drug /
-// total drug, detached = not connected to the carrier through the contact graph), energy ratio
-// eta = E_impact / sum E_adhesion with E_impact = 0.5 (m_c + m_d) V^2 and E_adhesion the JKR work
-// of separation of every carrier-drug and drug-drug contact from its own R*, the histogram of
-// carrier contact points per attached drug, and spherical histograms (polar angle from the
-// impact direction x azimuth) of attached drug and of adhesion force, before and after.
+// random (seeded) in a spherical shell around the carrier (outside its bounding sphere) and
+// dragging it onto the carrier with a weak body force towards the carrier's centre (of mass)
+// until every drug is attached and the kinetic energy is gone; the unit is then shot normally at a
+// plane wall at a list of speeds. Per run: dispersion ratio (detached drug / total drug, detached
+// = not connected to the carrier through the contact graph), energy ratio eta = E_impact / sum
+// E_adhesion with E_impact = 0.5 (m_c + m_d) V^2 and E_adhesion the JKR work of separation of
+// every carrier-drug and drug-drug contact from its own R*, the histogram of carrier contact
+// points per attached drug, drug layers, the F_C distributions and spherical histograms of
+// attached drug and of adhesion force, before and after (dispersion_metrics.hpp).
 //
-// The carrier is a set of particle ids (carrier_ids): one sphere here; the sub-spheres of a rigid
-// multisphere body take its place once the engine has rigid bodies, and every metric below
-// (attachment, contact points, histograms) already counts contacts with any carrier id.
+// The carrier is a sphere (the carrier species' radius) or a rigid multisphere body
+// (DispersionDef::body, a template from a carrier set): frozen while the unit is built, then a
+// free rigid body with the template's mass and inertia; its body frame is aligned with the world
+// at the moment of impact (principal axis of largest moment along the impact direction), and the
+// histograms are taken in the body frame, so "after" shows where on the carrier drug was lost.
 #pragma once
 
 #include "dem_micro/dem.hpp"
+#include "dem_micro/scenes/dispersion_metrics.hpp"
 
 #include <array>
 #include <cstdint>
 #include <functional>
 #include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 namespace admix::dem {
 
+// A rigid multisphere carrier: sub-spheres in the body (principal) frame, centre of mass at the
+// origin; mass and inertia from its template (mesh or union grid, never summed spheres).
+struct DispersionCarrier {
+  std::string name;
+  std::vector<Eigen::Vector3d> offsets;  // m
+  std::vector<double> radii;             // m
+  std::vector<double> site_work_of_adhesion;  // optional per sub-sphere Gamma (BodyDef), J/m^2
+  double site_energy_median = 0.0;       // the log-normal they were drawn from (0: none given)
+  double site_energy_geometric_sd = 1.0;
+  double mass = 0.0;                     // kg
+  Eigen::Vector3d principal_inertia = Eigen::Vector3d::Zero();  // kg m^2
+};
+
+// Radius of the smallest sphere about the centre of mass that holds every sub-sphere.
+double bounding_radius(const DispersionCarrier& c);
+
 struct DispersionDef {
-  Species carrier{};  // radius, density, material, Gamma_cc
+  // Sphere carrier: radius, density, material, Gamma_cc. With `body` only the material and
+  // Gamma_cc are used (the body's sub-spheres, mass and inertia replace radius and density).
+  Species carrier{};
+  std::optional<DispersionCarrier> body;
   Species drug{};     // radius, density, material, Gamma_dd
   std::optional<double> gamma_carrier_drug;  // Gamma_cd; default sqrt(Gamma_dd Gamma_cc)
   Material wall_material{};
@@ -35,12 +59,14 @@ struct DispersionDef {
   int n_drug = 100;
   std::vector<double> speeds{2.0, 3.0, 4.0, 5.0, 6.0, 7.0};  // m/s, > 0
   std::uint64_t seed = 1;
-  // Building: drug centres uniform in volume in the shell of surface gaps
-  // [shell_gap, shell_gap + shell_thickness] from the carrier, without overlaps; a constant pull
-  // of pull_fraction x F_C (carrier-drug pull-off force 1.5 pi Gamma_cd R*) towards the carrier
-  // centre on every drug not yet connected to the carrier (re-aimed every build_check_interval
-  // steps). The carrier is frozen. Built when every drug is connected and the kinetic energy is
-  // below ke_tolerance x n_drug x F_C delta_C (the work scale of one carrier-drug contact).
+  // Building: drug centres uniform in volume in the shell of gaps [shell_gap, shell_gap +
+  // shell_thickness] outside the carrier's bounding sphere (radius R_b: the sphere's radius, or
+  // bounding_radius of the body), without overlaps; a constant pull of pull_fraction x F_C
+  // (the reference carrier-drug pull-off force 1.5 pi Gamma_cd R*, R* from r_drug and R_b)
+  // towards the carrier centre on every drug not yet connected to the carrier (re-aimed every
+  // build_check_interval steps). The carrier is frozen. Built when every drug is connected and
+  // the kinetic energy is below ke_tolerance x n_drug x F_C delta_C (the work scale of one
+  // reference carrier-drug contact).
   double shell_gap = 0.2e-6;
   double shell_thickness = 3e-6;
   double pull_fraction = 0.005;
@@ -61,48 +87,40 @@ struct DispersionDef {
   std::int64_t impact_max_steps = 300'000;
   int polar_bins = 6;     // polar angle theta in [0, pi] from the impact direction, uniform in theta
   int azimuth_bins = 12;  // azimuth phi in [0, 2 pi) about it, from +x
+  int force_bins = 20;    // bins of the F_C distributions (equal in ln F)
+  // Impacts at different speeds run concurrently on this many OpenMP threads (each one serial
+  // world, a copy of the built unit, so results do not depend on it); 0: omp_get_max_threads().
+  int threads = 1;
   double dt = 0.0;  // 0: dt_fraction x the Rayleigh time
   double dt_fraction = 0.2;
   double skin = 0.0;
 };
 
-// The metrics of a unit at one moment.
-struct UnitMetrics {
-  int n_attached = 0;  // drug connected to the carrier through the contact graph
-  int n_detached = 0;  // n_drug - n_attached (crushed and removed drug included)
-  std::int64_t carrier_drug_contacts = 0;
-  std::int64_t drug_drug_contacts = 0;
-  // Attached drug with 0 (held only through other drug), 1, 2 and 3+ contacts with the carrier.
-  std::array<int, 4> contact_points{0, 0, 0, 0};
-  // [polar_bins x azimuth_bins], polar-major, by the direction of the drug centre from the carrier
-  // centre relative to the impact direction (-z): attached drug, and the sum of the pull-off
-  // forces F_C = 1.5 pi Gamma R* of each attached drug's carrier contacts (N).
-  std::vector<double> drug_histogram;
-  std::vector<double> force_histogram;
-};
-
-// JKR work of separation of one contact: the energy released from its zero-load equilibrium
-// (a = a0, the zero-force point of the attached branch) to pull-off at delta = -delta_C, i.e.
-// -jkr_energy(delta_eq). Zero for Gamma = 0.
-double contact_work_of_separation(const PairMaterial& pm, const ContactScale& cs);
-
-// Sum of contact_work_of_separation over the touching contacts (carrier-drug and drug-drug),
-// each with its own pair material and R*.
-struct AdhesionEnergy {
-  double total_J = 0.0;
-  double carrier_drug_J = 0.0;
-  double drug_drug_J = 0.0;
-};
-AdhesionEnergy adhesion_energy(const World& w, std::span<const ContactInfo> contacts, int n_drug);
-
-// eta = 0.5 m V^2 / E_adhesion (infinite for E_adhesion = 0 and V > 0).
-double energy_ratio(double total_mass, double speed, double adhesion_energy_J);
-
 struct ParticleState {
   std::int64_t step = 0;
   double time = 0.0;
-  std::vector<Eigen::Vector3d> position;  // drug 0 .. n-1, then the carrier
+  std::vector<Eigen::Vector3d> position;  // drug 0 .. n-1, then the carrier (sphere or sub-spheres)
   std::vector<Eigen::Vector3d> velocity;
+  Eigen::Vector3d carrier_position = Eigen::Vector3d::Zero();  // centre (of mass)
+  Eigen::Quaterniond carrier_orientation = Eigen::Quaterniond::Identity();  // body -> world (bodies)
+};
+
+// Site energies against the adhesion forces they produce (a body with site Gamma): on a
+// contact with site k, Gamma = Gamma_cd sqrt(Gamma_k / Gamma_cc) (BodyDef), so
+// ln F_C = ln(1.5 pi Gamma_cd / sqrt(Gamma_cc)) + ln(Gamma_k) / 2 + ln R*: a log-normal Gamma_k
+// of geometric sd s gives F_C a geometric sd exp(sqrt(ln^2(s) / 4 + var ln R*)) when R* and the
+// site are independent, and median 1.5 pi Gamma_cd sqrt(median Gamma_k / Gamma_cc) median R*.
+struct SiteEnergyCheck {
+  double input_median = 0.0;        // J/m^2, the distribution the sites were drawn from
+  double input_geometric_sd = 1.0;
+  LogStats sites;                   // over all sub-spheres (the realised draw)
+  LogStats contacted;               // site Gamma over the carrier contacts (each contact once)
+  LogStats r_star;                  // R* over the carrier contacts
+  int distinct_sites = 0;           // sub-spheres touched by drug
+  double predicted_median_N = 0.0;  // from the input distribution and the measured R* median
+  double predicted_geometric_sd = 1.0;  // from the input sd and the measured var ln R*
+  double measured_median_N = 0.0;
+  double measured_geometric_sd = 1.0;
 };
 
 struct AdhesiveUnit {
@@ -114,6 +132,9 @@ struct AdhesiveUnit {
   AdhesionEnergy adhesion;
   double carrier_mass_kg = 0.0;
   double drug_mass_kg = 0.0;  // all drug
+  double bounding_radius_m = 0.0;
+  double build_wall_s = 0.0;
+  std::optional<SiteEnergyCheck> site_energy;  // bodies with site Gamma
 };
 
 struct DispersionRun {
@@ -125,6 +146,9 @@ struct DispersionRun {
   bool rebounded = false;
   bool settled = false;  // the end criterion was met before impact_max_steps
   double carrier_rebound_velocity_m_s = 0.0;  // carrier v_z at the end (> 0: away from the wall)
+  Eigen::Vector3d momentum_before = Eigen::Vector3d::Zero();  // of carrier + drug, kg m/s
+  Eigen::Vector3d carrier_omega_after = Eigen::Vector3d::Zero();  // rad/s, world frame
+  double wall_s = 0.0;
   double max_overlap_m = 0.0;
   std::int64_t steps = 0;
   UnitMetrics after;
@@ -148,10 +172,5 @@ using DispersionProgress = std::function<void(int stage, std::int64_t step)>;
 // Builds the unit once and shoots a copy of it at every speed. std::runtime_error when the
 // build does not attach every drug and come to rest within build_max_steps.
 DispersionResult run_dispersion(const DispersionDef& def, const DispersionProgress& progress = {});
-
-// Metrics of the drug 0 .. n_drug-1 of a world whose carrier is `carrier_ids`, relative to
-// carrier_centre; removed particles count as detached.
-UnitMetrics measure_unit(const World& w, int n_drug, std::span<const int> carrier_ids,
-                         const Eigen::Vector3d& carrier_centre, int polar_bins, int azimuth_bins);
 
 }  // namespace admix::dem

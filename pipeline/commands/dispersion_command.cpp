@@ -1,22 +1,34 @@
 // SPDX-License-Identifier: MIT
 // `admix dispersion CONFIG`: the wall-collision dispersion test (dem_micro/scenes/dispersion.hpp;
-// DESIGN.md §5 "Dispersion test", Paper IV of the thesis). Builds one adhesive unit (carrier
-// sphere + drug) and shoots it normally at a plane wall at every speed.
-// HDF5: /dispersion/unit (built unit: drug positions, histograms, adhesion energy) and
-// /dispersion/<speed> per run (dispersion_ratio, energy_ratio, contact-point and spherical
-// histograms before and after), particle snapshots /particles/unit and /particles/v_<speed>
-// (before, after), provenance. JSON: n_runs, dispersion_ratio (list), energy_ratio (list).
+// DESIGN.md §5 "Dispersion test", Paper IV of the thesis). Builds one adhesive unit per carrier
+// (the sphere of [carrier], or with carrier.set each named multisphere carrier of a stored set:
+// HDF5 from `admix carriers`, or a carriers config built on the fly into
+// <output stem>_carriers.h5) and shoots it normally at a plane wall at every speed.
+// HDF5, per carrier under G = /dispersion (sphere) or /dispersion/carriers/<name> (set):
+// G/unit (built unit: drug positions, metrics before, adhesion energy, site-energy check) and
+// G/<speed> per run (dispersion_ratio, energy_ratio, momentum, metrics before and after: contact
+// points, layers, spherical histograms, F_C distributions per contact and per drug); particle
+// snapshots /particles/[<name>_]v_<speed> (before = the built unit, after);
+// /dispersion/summary (carrier x speed tables); provenance. JSON: n_carriers, carrier_names
+// (comma-separated), speeds_m_s, and carrier-major lists (one entry per carrier and speed)
+// dispersion_ratio, energy_ratio; per carrier adhesion_energy_J, build_steps, contact_force_median_N,
+// contact_force_gsd, drug_force_median_N, drug_force_gsd, build_s, impacts_s.
 #include "pipeline/commands/dem_keys.hpp"
 #include "pipeline/commands/registry.hpp"
 
 #include "dem_micro/scenes/dispersion.hpp"
 #include "pipeline/commands/progress.hpp"
+#include "pipeline/io/carrier_io.hpp"
 #include "pipeline/io/particle_snapshots.hpp"
 #include "pipeline/io/provenance.hpp"
 
 #include <fmt/format.h>
 
 #include <chrono>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace admix::pipeline {
 namespace {
@@ -27,8 +39,15 @@ using config::Type;
 
 Schema dispersion_schema() {
   Schema s("dispersion");
-  add_species_keys(s, "carrier", 50e-6, "carrier sphere");
+  add_species_keys(s, "carrier", 50e-6, "carrier sphere, or with carrier.set the material of the bodies");
   add_species_keys(s, "drug", 1.5e-6, "drug particle");
+  s.add(Key{.path = "carrier.name", .type = Type::String, .default_value = std::string("sphere"),
+            .doc = "carrier name in the summary (sphere carrier)"});
+  s.add(Key{.path = "carrier.set", .type = Type::String, .optional = true,
+            .doc = "multisphere carriers: a set from `admix carriers` (.h5), or a carriers config (.toml) built on the "
+                   "fly into <output stem>_carriers.h5; absent: the sphere"});
+  s.add(Key{.path = "carrier.names", .type = Type::StringList, .optional = true,
+            .doc = "carriers of the set, in this order; absent or [\"all\"]: every carrier in id order"});
   const dem::DispersionDef d;
   auto real = [&](const std::string& path, const std::string& unit, double def, std::optional<double> min,
                   bool min_ex, const std::string& doc) {
@@ -45,12 +64,13 @@ Schema dispersion_schema() {
   s.add(Key{.path = "dispersion.speeds", .type = Type::RealList, .unit = "m/s", .default_value = d.speeds, .min = 0.0,
             .min_exclusive = true, .doc = "impact speeds V (normal incidence)"});
   integer("dispersion.seed", 1, 0.0, "seed of the drug placement");
-  real("dispersion.shell_gap", "m", d.shell_gap, 0.0, false, "placement shell: smallest surface gap to the carrier");
+  real("dispersion.shell_gap", "m", d.shell_gap, 0.0, false,
+       "placement shell: smallest gap to the carrier's bounding sphere");
   real("dispersion.shell_thickness", "m", d.shell_thickness, 0.0, true, "placement shell thickness");
   real("dispersion.pull_fraction", "", d.pull_fraction, 0.0, true,
-       "pull on an unattached drug towards the carrier centre, fraction of the carrier-drug F_C");
+       "pull on an unattached drug towards the carrier centre, fraction of the reference carrier-drug F_C");
   real("dispersion.ke_tolerance", "", d.ke_tolerance, 0.0, true,
-       "built when the kinetic energy is below this x n_drug x F_C delta_C (carrier-drug contact)");
+       "built when the kinetic energy is below this x n_drug x F_C delta_C (reference carrier-drug contact)");
   integer("dispersion.build_check_interval", d.build_check_interval, 1.0, "steps between build checks");
   integer("dispersion.build_max_steps", d.build_max_steps, 1.0, "cap of the build (error when reached)");
   real("dispersion.wall_gap", "m", d.wall_gap, 0.0, false, "gap between the wall and the lowest possible drug");
@@ -61,8 +81,9 @@ Schema dispersion_schema() {
           "checks after the rebound with the same attached drug that end a run");
   integer("dispersion.impact_max_steps", d.impact_max_steps, 1.0, "cap of steps per run");
   integer("dispersion.polar_bins", d.polar_bins, 1.0,
-          "spherical histograms: polar bins (angle from the impact direction)");
+          "spherical histograms: polar bins (angle from the impact direction, carrier frame)");
   integer("dispersion.azimuth_bins", d.azimuth_bins, 1.0, "spherical histograms: azimuth bins");
+  integer("dispersion.force_bins", d.force_bins, 1.0, "bins of the F_C distributions (equal in ln F)");
   s.add(Key{.path = "dispersion.dt", .type = Type::Real, .unit = "s", .optional = true, .min = 0.0,
             .min_exclusive = true, .doc = "time step (default: dt_fraction of the Rayleigh time)"});
   s.add(Key{.path = "dispersion.dt_fraction", .type = Type::Real, .default_value = d.dt_fraction, .min = 0.0,
@@ -103,6 +124,7 @@ dem::DispersionDef read_def(const config::Config& c) {
   d.impact_max_steps = c.integer("dispersion.impact_max_steps");
   d.polar_bins = static_cast<int>(c.integer("dispersion.polar_bins"));
   d.azimuth_bins = static_cast<int>(c.integer("dispersion.azimuth_bins"));
+  d.force_bins = static_cast<int>(c.integer("dispersion.force_bins"));
   if (c.has("dispersion.dt")) d.dt = c.real("dispersion.dt");
   d.dt_fraction = c.real("dispersion.dt_fraction");
   if (c.has("dispersion.skin")) d.skin = c.real("dispersion.skin");
@@ -122,6 +144,73 @@ dem::DispersionDef read_def(const config::Config& c) {
   return d;
 }
 
+// The carrier set file: carrier.set itself, or for a carriers config the set it builds (with
+// the seeded `admix carriers`, meshes as STL/OFF not written) beside the result.
+std::filesystem::path carrier_set_file(const config::Config& cfg, const std::filesystem::path& out_path) {
+  const std::filesystem::path set = cfg.string("carrier.set");
+  if (!std::filesystem::exists(set)) throw config::InputError({cfg.error("carrier.set", set.string() + ": file not found")});
+  if (set.extension() != ".toml") return set;
+  const Command carriers = make_carriers_command();
+  const config::Config ccfg = config::load_config(carriers.schema(), set, {"output.meshes=false"});
+  CommonOptions copts;
+  copts.config_file = set;
+  copts.output = out_path.parent_path() / (out_path.stem().string() + "_carriers.h5");
+  copts.quiet = true;
+  copts.threads = 1;
+  if (carriers.run(ccfg, copts) != 0) throw std::runtime_error("building the carrier set " + set.string() + " failed");
+  return copts.output;
+}
+
+// The named carriers of the set as dispersion carriers (all of them for none or ["all"]); an
+// unknown name is an error at carrier.names (or carrier.set) naming the file and its carriers.
+std::vector<dem::DispersionCarrier> read_carriers(const config::Config& cfg, const std::filesystem::path& file) {
+  std::vector<std::string> names;
+  try {
+    names = io::carrier_names(file);
+  } catch (const std::invalid_argument& e) {
+    throw config::InputError({cfg.error("carrier.set", e.what())});
+  }
+  const bool all = !cfg.has("carrier.names") ||
+                   (cfg.strings("carrier.names").size() == 1 && cfg.strings("carrier.names")[0] == "all");
+  if (!all) names = cfg.strings("carrier.names");
+  if (names.empty()) throw config::InputError({cfg.error("carrier.names", "at least one carrier name is needed")});
+  std::vector<dem::DispersionCarrier> out;
+  std::vector<config::Diagnostic> errors;
+  for (const auto& name : names) {
+    try {
+      const io::StoredCarrier sc = io::read_carrier(file, name);
+      dem::DispersionCarrier c;
+      c.name = sc.name;
+      c.offsets = sc.body.offsets;
+      c.radii = sc.body.radii;
+      c.site_work_of_adhesion = sc.body.site_surface_energy;
+      c.site_energy_median = sc.body.site_energy_median;
+      c.site_energy_geometric_sd = sc.body.site_energy_geometric_sd;
+      c.mass = sc.body.mass;
+      c.principal_inertia = sc.body.principal_inertia;
+      out.push_back(std::move(c));
+    } catch (const std::invalid_argument& e) {
+      errors.push_back(cfg.error(cfg.has("carrier.names") ? "carrier.names" : "carrier.set", e.what()));
+    }
+  }
+  if (!errors.empty()) throw config::InputError(errors);
+  return out;
+}
+
+void write_distribution(io::H5Writer& w, const std::string& g, const dem::ForceDistribution& f, const std::string& what) {
+  w.write(g + "/values_N", f.values);
+  w.attribute(g + "/values_N", "meaning", what);
+  w.write(g + "/median_N", f.median);
+  w.write(g + "/geometric_mean_N", f.geometric_mean);
+  w.write(g + "/geometric_sd", f.geometric_sd);
+  w.attribute(g + "/geometric_sd", "definition", std::string("exp(sample sd of ln F)"));
+  w.write(g + "/min_N", f.min);
+  w.write(g + "/max_N", f.max);
+  w.write(g + "/bin_edges_N", f.bin_edges);
+  w.write(g + "/counts", f.counts);
+  w.attribute(g + "/counts", "meaning", std::string("values per bin; bins equal in ln F between min and max"));
+}
+
 void write_metrics(io::H5Writer& w, const std::string& g, const dem::UnitMetrics& m, const dem::DispersionDef& d) {
   const auto pb = static_cast<std::size_t>(d.polar_bins);
   const auto ab = static_cast<std::size_t>(d.azimuth_bins);
@@ -131,15 +220,31 @@ void write_metrics(io::H5Writer& w, const std::string& g, const dem::UnitMetrics
   w.write(g + "/drug_drug_contacts", m.drug_drug_contacts);
   w.write(g + "/contact_points", std::vector<std::int64_t>(m.contact_points.begin(), m.contact_points.end()));
   w.attribute(g + "/contact_points", "meaning",
-              std::string("attached drug with 0 (held through other drug), 1, 2, 3+ contacts with the carrier"));
+              std::string("attached drug with 0 (held through other drug), 1, 2, 3+ contacts with the carrier (a drug "
+                          "touching two sub-spheres of a body has 2)"));
   w.write(g + "/drug_histogram", m.drug_histogram, {pb, ab});
   w.attribute(g + "/drug_histogram", "meaning",
-              std::string("attached drug per bin [polar, azimuth]; polar angle of the drug centre from the impact "
-                          "direction (-z) uniform in [0, pi], azimuth from +x uniform in [0, 2 pi)"));
+              std::string("attached drug per bin [polar, azimuth] in the carrier frame (body frame of a multisphere "
+                          "carrier, aligned with the world at impact; world axes for a sphere); polar angle of the drug "
+                          "centre from the frame's -z (the impact direction) uniform in [0, pi], azimuth from +x "
+                          "uniform in [0, 2 pi)"));
   w.write(g + "/force_histogram", m.force_histogram, {pb, ab});
   w.attribute(g + "/force_histogram", "meaning",
               std::string("sum of the carrier-contact pull-off forces 1.5 pi Gamma R* of the attached drug per bin"));
   w.attribute(g + "/force_histogram", "unit", std::string("N"));
+  w.write(g + "/layers", m.layers);
+  w.attribute(g + "/layers", "meaning",
+              std::string("attached drug per layer 1, 2, ...: layer i holds a drug whose centre is within (2i - 1) "
+                          "r_drug of the carrier surface (distance to the sphere union for a body)"));
+  w.write(g + "/coated", static_cast<std::int64_t>(m.coated ? 1 : 0));
+  write_distribution(w, g + "/contact_force", m.contact_force,
+                     "F_C = 1.5 pi Gamma R* of every carrier contact of an attached drug, own R* and site Gamma");
+  write_distribution(w, g + "/drug_force", m.drug_force,
+                     "per attached drug with carrier contacts: the sum of F_C over its carrier contacts");
+  w.write(g + "/contact_force/r_star_m", m.contact_r_star);
+  w.write(g + "/contact_force/gamma_J_m2", m.contact_gamma);
+  w.write(g + "/contact_force/site", m.contact_site);
+  w.attribute(g + "/contact_force/site", "meaning", std::string("carrier sub-sphere of the contact (0-based)"));
 }
 
 void append_frame(io::H5Writer& w, const std::string& group, const dem::ParticleState& s, const dem::DispersionDef& d) {
@@ -149,33 +254,51 @@ void append_frame(io::H5Writer& w, const std::string& group, const dem::Particle
   for (std::size_t k = 0; k < s.position.size(); ++k) {
     f.position.insert(f.position.end(), {s.position[k][0], s.position[k][1], s.position[k][2]});
     f.velocity.insert(f.velocity.end(), {s.velocity[k][0], s.velocity[k][1], s.velocity[k][2]});
-    const bool is_drug = static_cast<int>(k) < d.n_drug;
-    f.radius.push_back(is_drug ? d.drug.radius : d.carrier.radius);
+    const int id = static_cast<int>(k);
+    const bool is_drug = id < d.n_drug;
+    f.radius.push_back(is_drug ? d.drug.radius : (d.body ? d.body->radii[k - static_cast<std::size_t>(d.n_drug)]
+                                                         : d.carrier.radius));
     f.species.push_back(is_drug ? 0 : 1);
     f.id.push_back(static_cast<std::int64_t>(k));
   }
   io::append_particle_frame(w, group, f);
 }
 
-int run_dispersion_command(const config::Config& cfg, const CommonOptions& opts) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const dem::DispersionDef def = read_def(cfg);
-  dem::validate_dispersion(def);  // before anything is written
-  const auto out_path = output_path(opts, cfg.string("output.file"));
-  io::H5Writer w(out_path);
+std::vector<double> xyz(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
-  const auto n_speeds = static_cast<std::int64_t>(def.speeds.size());
-  Progress progress("dispersion", def.build_max_steps + n_speeds * def.impact_max_steps, opts.quiet);
-  const dem::DispersionResult r = dem::run_dispersion(def, [&](int stage, std::int64_t step) {
-    progress.update(stage == 0 ? step : def.build_max_steps + (stage - 1) * def.impact_max_steps + step);
-  });
-  progress.finish();
+void write_site_check(io::H5Writer& w, const std::string& g, const dem::SiteEnergyCheck& c) {
+  w.write(g + "/input_median_J_m2", c.input_median);
+  w.write(g + "/input_geometric_sd", c.input_geometric_sd);
+  w.write(g + "/sites_median_J_m2", c.sites.median);
+  w.write(g + "/sites_geometric_sd", c.sites.geometric_sd);
+  w.write(g + "/contacted_sites_median_J_m2", c.contacted.median);
+  w.write(g + "/contacted_sites_geometric_sd", c.contacted.geometric_sd);
+  w.write(g + "/distinct_sites_touched", static_cast<std::int64_t>(c.distinct_sites));
+  w.write(g + "/r_star_median_m", c.r_star.median);
+  w.write(g + "/r_star_geometric_sd", c.r_star.geometric_sd);
+  w.write(g + "/predicted_force_median_N", c.predicted_median_N);
+  w.write(g + "/predicted_force_geometric_sd", c.predicted_geometric_sd);
+  w.write(g + "/measured_force_median_N", c.measured_median_N);
+  w.write(g + "/measured_force_geometric_sd", c.measured_geometric_sd);
+  w.attribute(g + "/predicted_force_geometric_sd", "definition",
+              std::string("exp(sqrt(ln^2(input gsd) / 4 + var ln R*)): F_C = 1.5 pi Gamma_cd sqrt(Gamma_site / "
+                          "Gamma_cc) R*, site and R* independent"));
+}
 
-  const std::string u = "/dispersion/unit";
+struct CarrierOutcome {
+  std::string name;
+  dem::DispersionResult result;
+};
+
+// Writes one carrier's unit and runs under g; returns its text table.
+std::string write_carrier(io::H5Writer& w, const std::string& g, const std::string& frames_prefix,
+                          const dem::DispersionResult& r, const dem::DispersionDef& def) {
+  const std::string u = g + "/unit";
   std::vector<double> xs;
   for (const auto& x : r.unit.drug_positions) xs.insert(xs.end(), {x[0], x[1], x[2]});
   w.write(u + "/drug_positions", xs, {r.unit.drug_positions.size(), 3});
   w.write(u + "/build_steps", r.unit.steps);
+  w.write(u + "/build_s", r.unit.build_wall_s);
   w.write(u + "/kinetic_energy_J", r.unit.kinetic_energy_J);
   w.write(u + "/ke_limit_J", r.unit.ke_limit_J);
   w.write(u + "/adhesion_energy_J", r.unit.adhesion.total_J);
@@ -183,69 +306,178 @@ int run_dispersion_command(const config::Config& cfg, const CommonOptions& opts)
   w.write(u + "/adhesion_energy_drug_drug_J", r.unit.adhesion.drug_drug_J);
   w.attribute(u + "/adhesion_energy_J", "meaning",
               std::string("sum over touching carrier-drug and drug-drug contacts of the JKR work of separation from "
-                          "the zero-load point to pull-off, each with its own R*: -jkr_energy(delta(a0))"));
+                          "the zero-load point to pull-off, each with its own R* (and site Gamma): "
+                          "-jkr_energy(delta(a0))"));
   w.write(u + "/carrier_mass_kg", r.unit.carrier_mass_kg);
   w.write(u + "/drug_mass_kg", r.unit.drug_mass_kg);
+  w.write(u + "/bounding_radius_m", r.unit.bounding_radius_m);
   w.write(u + "/dt_s", r.dt);
   w.write(u + "/wall_z_m", r.wall_z_m);
   write_metrics(w, u + "/before", r.unit.metrics, def);
+  if (r.unit.site_energy) write_site_check(w, u + "/site_energy", *r.unit.site_energy);
+  if (def.body) {
+    w.write(u + "/sub_sphere_count", static_cast<std::int64_t>(def.body->radii.size()));
+    if (!def.body->site_work_of_adhesion.empty())
+      w.write(u + "/site_work_of_adhesion_J_m2", def.body->site_work_of_adhesion);
+  }
 
-  std::vector<double> ratios, etas;
   std::string table =
-      "  speed m/s  eta         dispersion  attached  crushed  contacts 0/1/2/3+  steps   rebound m/s\n";
-  for (std::size_t k = 0; k < r.runs.size(); ++k) {
-    const dem::DispersionRun& run = r.runs[k];
+      "  speed m/s  eta         dispersion  attached  crushed  contacts 0/1/2/3+  steps   rebound m/s  wall s\n";
+  for (const dem::DispersionRun& run : r.runs) {
     const std::string name = fmt::format("{:.6g}", run.speed_m_s);
-    const std::string g = "/dispersion/" + name;
-    w.write(g + "/speed_m_s", run.speed_m_s);
-    w.write(g + "/impact_energy_J", run.impact_energy_J);
-    w.write(g + "/dispersion_ratio", run.dispersion_ratio);
-    w.write(g + "/energy_ratio", run.energy_ratio);
-    w.write(g + "/n_crushed", static_cast<std::int64_t>(run.n_crushed));
-    w.write(g + "/rebounded", static_cast<std::int64_t>(run.rebounded ? 1 : 0));
-    w.write(g + "/settled", static_cast<std::int64_t>(run.settled ? 1 : 0));
-    w.write(g + "/carrier_rebound_velocity_m_s", run.carrier_rebound_velocity_m_s);
-    w.write(g + "/max_overlap_m", run.max_overlap_m);
-    w.write(g + "/steps", run.steps);
-    write_metrics(w, g + "/before", r.unit.metrics, def);
-    write_metrics(w, g + "/after", run.after, def);
-    const std::string frames = "v_" + name;
+    const std::string rg = g + "/" + name;
+    w.write(rg + "/speed_m_s", run.speed_m_s);
+    w.write(rg + "/impact_energy_J", run.impact_energy_J);
+    w.write(rg + "/dispersion_ratio", run.dispersion_ratio);
+    w.write(rg + "/energy_ratio", run.energy_ratio);
+    w.write(rg + "/n_crushed", static_cast<std::int64_t>(run.n_crushed));
+    w.write(rg + "/rebounded", static_cast<std::int64_t>(run.rebounded ? 1 : 0));
+    w.write(rg + "/settled", static_cast<std::int64_t>(run.settled ? 1 : 0));
+    w.write(rg + "/carrier_rebound_velocity_m_s", run.carrier_rebound_velocity_m_s);
+    w.write(rg + "/carrier_omega_after_rad_s", xyz(run.carrier_omega_after));
+    w.write(rg + "/momentum_before_kg_m_s", xyz(run.momentum_before));
+    w.write(rg + "/max_overlap_m", run.max_overlap_m);
+    w.write(rg + "/steps", run.steps);
+    w.write(rg + "/wall_s", run.wall_s);
+    write_metrics(w, rg + "/before", r.unit.metrics, def);
+    write_metrics(w, rg + "/after", run.after, def);
+    const std::string frames = frames_prefix + "v_" + name;
     append_frame(w, frames, run.state_before, def);
     append_frame(w, frames, run.state_after, def);
-    ratios.push_back(run.dispersion_ratio);
-    etas.push_back(run.energy_ratio);
     const auto& cp = run.after.contact_points;
-    table += fmt::format("  {:<9.4g}  {:<10.4g}  {:<10.4f}  {:<8d}  {:<7d}  {}/{}/{}/{}{:>10}  {:<7d} {:.3g}{}\n",
+    table += fmt::format("  {:<9.4g}  {:<10.4g}  {:<10.4f}  {:<8d}  {:<7d}  {}/{}/{}/{}{:>10}  {:<7d} {:<12.3g} {:.1f}{}\n",
                          run.speed_m_s, run.energy_ratio, run.dispersion_ratio, run.after.n_attached, run.n_crushed,
-                         cp[0], cp[1], cp[2], cp[3], "", run.steps, run.carrier_rebound_velocity_m_s,
+                         cp[0], cp[1], cp[2], cp[3], "", run.steps, run.carrier_rebound_velocity_m_s, run.wall_s,
                          run.settled ? "" : " (NOT settled: impact_max_steps reached)");
   }
+  const auto& cp = r.unit.metrics.contact_points;
+  const auto& m = r.unit.metrics;
+  std::string head = fmt::format(
+      "  unit: {} drug, bounding radius {:.4g} m, built in {} steps ({:.1f} s; kinetic energy {:.3g} J < {:.3g} J), "
+      "contacts carrier-drug {} drug-drug {}, contact points 0/1/2/3+ {}/{}/{}/{}, layers {}, adhesion energy {:.4g} J\n"
+      "  F_C per contact: median {:.4g} N, gsd {:.4g}; per drug: median {:.4g} N, gsd {:.4g}\n",
+      def.n_drug, r.unit.bounding_radius_m, r.unit.steps, r.unit.build_wall_s, r.unit.kinetic_energy_J,
+      r.unit.ke_limit_J, m.carrier_drug_contacts, m.drug_drug_contacts, cp[0], cp[1], cp[2], cp[3], m.layers.size(),
+      r.unit.adhesion.total_J, m.contact_force.median, m.contact_force.geometric_sd, m.drug_force.median,
+      m.drug_force.geometric_sd);
+  if (r.unit.site_energy) {
+    const auto& c = *r.unit.site_energy;
+    head += fmt::format(
+        "  site Gamma: input median {:.4g} J/m^2 gsd {:.4g}; drawn gsd {:.4g}; at contacts gsd {:.4g} ({} sites); "
+        "R* gsd {:.4g}; F_C predicted median {:.4g} N gsd {:.4g}, measured {:.4g} N gsd {:.4g}\n",
+        c.input_median, c.input_geometric_sd, c.sites.geometric_sd, c.contacted.geometric_sd, c.distinct_sites,
+        c.r_star.geometric_sd, c.predicted_median_N, c.predicted_geometric_sd, c.measured_median_N,
+        c.measured_geometric_sd);
+  }
+  return head + table;
+}
+
+int run_dispersion_command(const config::Config& cfg, const CommonOptions& opts) {
+  const auto t0 = std::chrono::steady_clock::now();
+  dem::DispersionDef def = read_def(cfg);
+  def.threads = opts.threads;
+  dem::validate_dispersion(def);  // before anything is written
+  const auto out_path = output_path(opts, cfg.string("output.file"));
+  std::vector<dem::DispersionCarrier> bodies;
+  if (cfg.has("carrier.set")) bodies = read_carriers(cfg, carrier_set_file(cfg, out_path));
+  for (const auto& b : bodies) {
+    dem::DispersionDef d = def;
+    d.body = b;
+    dem::validate_dispersion(d);
+  }
+  io::H5Writer w(out_path);
+
+  const auto n_speeds = static_cast<std::int64_t>(def.speeds.size());
+  const std::size_t n_carriers = bodies.empty() ? 1 : bodies.size();
+  const std::int64_t per_carrier = def.build_max_steps + n_speeds * def.impact_max_steps;
+  Progress progress("dispersion", per_carrier * static_cast<std::int64_t>(n_carriers), opts.quiet);
+  std::vector<CarrierOutcome> outcomes;
+  for (std::size_t c = 0; c < n_carriers; ++c) {
+    dem::DispersionDef d = def;
+    if (!bodies.empty()) d.body = bodies[c];
+    const auto base = static_cast<std::int64_t>(c) * per_carrier;
+    outcomes.push_back(CarrierOutcome{
+        bodies.empty() ? cfg.string("carrier.name") : bodies[c].name,
+        dem::run_dispersion(d, [&](int stage, std::int64_t step) {
+          progress.update(base + (stage == 0 ? step : def.build_max_steps + (stage - 1) * def.impact_max_steps + step));
+        })});
+  }
+  progress.finish();
+
+  std::vector<std::string> names;
+  std::vector<double> ratios, etas, adhesion, build_steps, fc_median, fc_gsd, fd_median, fd_gsd, build_s, impacts_s;
+  std::string text;
+  for (std::size_t c = 0; c < outcomes.size(); ++c) {
+    const auto& o = outcomes[c];
+    dem::DispersionDef d = def;
+    if (!bodies.empty()) d.body = bodies[c];
+    const std::string g = bodies.empty() ? "/dispersion" : "/dispersion/carriers/" + o.name;
+    const std::string frames = bodies.empty() ? "" : o.name + "_";
+    text += fmt::format("carrier {}:\n", o.name) + write_carrier(w, g, frames, o.result, d);
+    names.push_back(o.name);
+    double run_s = 0.0;
+    for (const auto& run : o.result.runs) {
+      ratios.push_back(run.dispersion_ratio);
+      etas.push_back(run.energy_ratio);
+      run_s += run.wall_s;
+    }
+    const auto& m = o.result.unit.metrics;
+    adhesion.push_back(o.result.unit.adhesion.total_J);
+    build_steps.push_back(static_cast<double>(o.result.unit.steps));
+    fc_median.push_back(m.contact_force.median);
+    fc_gsd.push_back(m.contact_force.geometric_sd);
+    fd_median.push_back(m.drug_force.median);
+    fd_gsd.push_back(m.drug_force.geometric_sd);
+    build_s.push_back(o.result.unit.build_wall_s);
+    impacts_s.push_back(run_s);
+  }
+  const std::string sg = "/dispersion/summary";
+  const std::vector<std::size_t> table_dims{outcomes.size(), def.speeds.size()};
+  w.write(sg + "/carrier_names", names);
+  w.write(sg + "/speeds_m_s", def.speeds);
+  w.write(sg + "/dispersion_ratio", ratios, table_dims);
+  w.write(sg + "/energy_ratio", etas, table_dims);
+  w.attribute(sg + "/dispersion_ratio", "layout", std::string("[carrier, speed]"));
+  w.write(sg + "/adhesion_energy_J", adhesion);
+  w.write(sg + "/contact_force_median_N", fc_median);
+  w.write(sg + "/contact_force_geometric_sd", fc_gsd);
+  w.write(sg + "/drug_force_median_N", fd_median);
+  w.write(sg + "/drug_force_geometric_sd", fd_gsd);
+  w.write(sg + "/build_s", build_s);
+  w.write(sg + "/impacts_s", impacts_s);
 
   io::RunInfo info;
   info.seeds = {def.seed};
+#ifdef _OPENMP
+  info.threads = def.threads > 0 ? def.threads : omp_get_max_threads();
+#else
   info.threads = 1;
+#endif
   info.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   io::write_provenance(w, &cfg, opts, info);
   w.commit();
 
+  std::string joined;
+  for (const auto& n : names) joined += (joined.empty() ? "" : ",") + n;
   JsonLine json;
-  json.add("n_runs", static_cast<int>(r.runs.size()))
+  json.add("n_carriers", static_cast<int>(outcomes.size()))
+      .add("carrier_names", joined)
+      .add("speeds_m_s", def.speeds)
+      .add("n_runs", static_cast<int>(ratios.size()))
       .add("dispersion_ratio", ratios)
       .add("energy_ratio", etas)
       .add("n_drug", def.n_drug)
-      .add("adhesion_energy_J", r.unit.adhesion.total_J)
-      .add("build_steps", r.unit.steps)
+      .add("adhesion_energy_J", adhesion)
+      .add("build_steps", build_steps)
+      .add("contact_force_median_N", fc_median)
+      .add("contact_force_gsd", fc_gsd)
+      .add("drug_force_median_N", fd_median)
+      .add("drug_force_gsd", fd_gsd)
+      .add("build_s", build_s)
+      .add("impacts_s", impacts_s)
       .add("wall_s", info.wall_s)
       .add("output", out_path.string());
-  const auto& cp = r.unit.metrics.contact_points;
-  const std::string summary = fmt::format(
-      "adhesive unit: {} drug on a {:.4g} m carrier, built in {} steps (kinetic energy {:.3g} J < {:.3g} J), "
-      "contacts carrier-drug {} drug-drug {}, contact points 0/1/2/3+ {}/{}/{}/{}, adhesion energy {:.4g} J\n"
-      "{}wrote {}",
-      def.n_drug, def.carrier.radius, r.unit.steps, r.unit.kinetic_energy_J, r.unit.ke_limit_J,
-      r.unit.metrics.carrier_drug_contacts, r.unit.metrics.drug_drug_contacts, cp[0], cp[1], cp[2], cp[3],
-      r.unit.adhesion.total_J, table, out_path.string());
-  emit(opts, json, summary);
+  emit(opts, json, text + "wrote " + out_path.string());
   return 0;
 }
 
@@ -254,7 +486,7 @@ int run_dispersion_command(const config::Config& cfg, const CommonOptions& opts)
 Command make_dispersion_command() {
   Command c;
   c.name = "dispersion";
-  c.help = "wall-collision dispersion test: build an adhesive unit and shoot it at a wall at a list of speeds";
+  c.help = "wall-collision dispersion test: build an adhesive unit per carrier and shoot it at a wall at a list of speeds";
   c.schema = dispersion_schema;
   c.run = run_dispersion_command;
   return c;
