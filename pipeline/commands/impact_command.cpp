@@ -53,7 +53,8 @@ Schema impact_schema() {
             .doc = "multisphere carriers: a set from `admix carriers` (.h5), or a carriers config (.toml) built on the "
                    "fly into <output stem>_carriers.h5; absent: the sphere"});
   s.add(Key{.path = "carrier.names", .type = Type::StringList, .optional = true,
-            .doc = "carriers of the set, in this order; absent or [\"all\"]: every carrier in id order"});
+            .doc = "carriers of the set (names, or ids = indices in the set), in this order; absent or [\"all\"]: every "
+                   "carrier in id order"});
   const dem::ImpactDef d;
   s.add(Key{.path = "impact.speeds", .type = Type::RealList, .unit = "m/s", .default_value = std::vector<double>{1.0},
             .min = 0.0, .min_exclusive = true, .doc = "impact speeds V"});
@@ -161,11 +162,18 @@ std::vector<io::StoredCarrier> read_carriers(const config::Config& cfg, const st
     throw config::InputError({cfg.error("carrier.set", e.what())});
   }
   const bool all = !cfg.has("carrier.names") || (cfg.strings("carrier.names").size() == 1 && cfg.strings("carrier.names")[0] == "all");
+  const std::vector<std::string> in_file = names;
   if (!all) names = cfg.strings("carrier.names");
   if (names.empty()) throw config::InputError({cfg.error("carrier.names", "at least one carrier name is needed")});
   std::vector<io::StoredCarrier> out;
   std::vector<config::Diagnostic> errors;
-  for (const auto& name : names) {
+  for (const auto& given : names) {
+    // A carrier id (its index in the set) stands for its name, unless a carrier is called so.
+    std::string name = given;
+    const bool digits = !given.empty() && given.find_first_not_of("0123456789") == std::string::npos;
+    if (digits && std::find(in_file.begin(), in_file.end(), given) == in_file.end() && given.size() < 9 &&
+        std::stoul(given) < in_file.size())
+      name = in_file[std::stoul(given)];
     try {
       out.push_back(io::read_carrier(file, name));
     } catch (const std::invalid_argument& e) {

@@ -3,8 +3,9 @@
 // (a sphere and an elongated spectrum body), an agglomerate from the quickstart shrunk by --set
 // overrides; the impact table carries carrier ids, names, descriptor rows and peak sizes; the
 // per-carrier distributions are in the file and the JSON; the posed meshes are stored and
-// `export-vtk` indexes them at the snapshot times; a carriers .toml is built on the fly; an
-// unknown carrier name is a located config error listing the names the set has.
+// `export-vtk` indexes them at the snapshot times; a carriers .toml is built on the fly and a
+// carrier may be named by its id; an unknown carrier name or id is a located config error listing
+// the names the set has.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,6 +15,7 @@
 #include <string>
 
 #include "command_support.hpp"
+#include "dem_micro/scenes/peak_size.hpp"
 #include "pipeline/commands/registry.hpp"
 #include "pipeline/config/config.hpp"
 #include "pipeline/io/carrier_io.hpp"
@@ -102,6 +104,19 @@ TEST(ImpactCarriers, TableDistributionsMeshesAndExport) {
   ASSERT_EQ(v.size(), 3 * stored.mesh.vertices.size());
   const auto posed = io::body_frame_mesh(stored);
   EXPECT_NEAR(v[0], posed.vertices[0][0], 1e-18);
+  // The sub-spheres (body frame) lie inside the posed mesh: along every axis direction and along
+  // each sphere's own direction, the mesh reaches at least as far as the inscribed sphere
+  // (support functions; 1 % of the radius for the facets between the tangent vertices). A mesh
+  // left in its own frame (off by the centroid and the principal rotation) fails this on the
+  // elongated body.
+  const auto& offs = stored.body.offsets;
+  for (std::size_t k = 0; k < offs.size(); ++k) {
+    std::vector<Eigen::Vector3d> dirs{Eigen::Vector3d::UnitX(), -Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
+                                      -Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(), -Eigen::Vector3d::UnitZ()};
+    if (offs[k].norm() > 0.0) dirs.push_back(offs[k].normalized());
+    for (const auto& u : dirs)
+      EXPECT_GE(dem::mesh_extent(posed, u), u.dot(offs[k]) + 0.99 * stored.body.radii[k]) << "sub-sphere " << k;
+  }
   // Snapshots of the first impact: primaries and the sphere carrier's sub-spheres, and its name.
   EXPECT_EQ(r.dims("/particles/impact_0000/position/value")[1],
             20u + io::read_carrier(carrier_set(), "round").body.radii.size());
@@ -124,10 +139,11 @@ TEST(ImpactCarriers, TableDistributionsMeshesAndExport) {
 TEST(ImpactCarriers, CarriersConfigIsBuiltOnTheFly) {
   const fs::path out = scratch("fly.h5");
   const std::string json = test_support::run_json(make_impact_command(), kQuickstart, out,
-                                                  small(carriers_config().string(), {"carrier.names=[\"long\"]",
+                                                  small(carriers_config().string(), {"carrier.names=[\"1\"]",
                                                                                      "impact.speeds=[1.0]"}),
                                                   1);
   EXPECT_EQ(json_number(json, "n_impacts"), 2.0);
+  EXPECT_NE(json.find("\"carrier_names\": \"long\""), std::string::npos) << json;  // id 1
   EXPECT_TRUE(fs::exists(scratch("fly_carriers.h5")));
   // Seeded: the set built on the fly is the stored one.
   EXPECT_EQ(io::read_carrier(scratch("fly_carriers.h5"), "long").body.radii,
@@ -138,14 +154,14 @@ TEST(ImpactCarriers, UnknownCarrierNameIsALocatedError) {
   const Command cmd = make_impact_command();
   const fs::path cfg_file = scratch("unknown.toml");
   std::ofstream(cfg_file) << "job = \"impact\"\n[carrier]\nset = \"" << carrier_set().string()
-                          << "\"\nnames = [\"long\", \"cube\"]\n[impact]\nspeeds = [\"1 m/s\"]\nn_directions = 1\n";
+                          << "\"\nnames = [\"long\", \"cube\", \"7\"]\n[impact]\nspeeds = [\"1 m/s\"]\nn_directions = 1\n";
   try {
     test_support::run_json(cmd, cfg_file, scratch("unknown.h5"), {"agglomerate.n_primaries=10"}, 1);
     FAIL() << "an unknown carrier must be refused";
   } catch (const config::InputError& e) {
     const std::string what = e.what();
     for (const std::string& part : {cfg_file.filename().string(), std::string("carrier.names"), std::string("'cube'"),
-                                    carrier_set().string(), std::string("round, long")})
+                                    std::string("'7'"), carrier_set().string(), std::string("round, long")})
       EXPECT_NE(what.find(part), std::string::npos) << part << " not in: " << what;
   }
   EXPECT_FALSE(fs::exists(scratch("unknown.h5")));
