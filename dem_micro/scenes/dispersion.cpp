@@ -276,6 +276,13 @@ DispersionResult run_dispersion(const DispersionDef& def, const DispersionProgre
 
   // ---- impacts: a copy of the built world per speed, the carrier free ----
   const double crush_z = wall_z + (1.0 - def.crush_fraction) * r_d;
+  // Smallest R* of a contact with a drug: drug-drug r_d / 2, or the drug on the smallest sub-sphere.
+  double r_star_min = 0.5 * r_d;
+  if (body)
+    for (double r : def.body->radii) r_star_min = std::min(r_star_min, r_d * r / (r_d + r));
+  auto take_out = [&](World& w, int d) {
+    w.set_position(d, V3(w.position(d).x(), w.position(d).y(), wall_z - 2.0 * r_d));
+  };
   auto impact = [&](std::size_t s) {
     const auto t_run = std::chrono::steady_clock::now();
     const double v = def.speeds[s];
@@ -309,11 +316,22 @@ DispersionResult run_dispersion(const DispersionDef& def, const DispersionProgre
       for (std::int64_t k = 0; k < chunk; ++k) {
         w.step();
         // A drug pressed between carrier and wall so far that its wall overlap exceeds
-        // crush_fraction x r_drug is taken out: moved below the domain floor, it is removed at the
-        // next step's detection (soft spheres cannot represent a particle ground between two bodies).
-        for (int d = 0; d < n; ++d) {
-          if (w.is_removed(d) || w.position(d).z() >= crush_z) continue;
-          w.set_position(d, V3(w.position(d).x(), w.position(d).y(), wall_z - 2.0 * r_d));
+        // crush_fraction x r_drug, or a contact of it exceeds crush_fraction x R* of that contact
+        // (a drug ground between the carrier and drug on the wall), is taken out: moved below the
+        // domain floor, it is removed at the next step's detection (soft spheres cannot represent
+        // a particle ground between two bodies). Of a drug-drug pair the one nearer the wall goes.
+        for (int d = 0; d < n; ++d)
+          if (!w.is_removed(d) && w.position(d).z() < crush_z) take_out(w, d);
+        if (w.max_overlap() > def.crush_fraction * r_star_min) {
+          for (const ContactInfo& c : w.contacts(true)) {
+            if ((c.i >= n && c.j >= n) || !(c.overlap > def.crush_fraction * r_star_min)) continue;
+            if (w.is_removed(c.i) || w.is_removed(c.j) || w.position(c.i).z() < wall_z ||
+                w.position(c.j).z() < wall_z)
+              continue;
+            if (!(c.overlap > def.crush_fraction * w.contact_scale(c.i, c.j).R_star)) continue;
+            const bool both = c.i < n && c.j < n;
+            take_out(w, both ? (w.position(c.i).z() <= w.position(c.j).z() ? c.i : c.j) : std::min(c.i, c.j));
+          }
         }
       }
       if (progress) {

@@ -322,7 +322,7 @@ std::string write_carrier(io::H5Writer& w, const std::string& g, const std::stri
   }
 
   std::string table =
-      "  speed m/s  eta         dispersion  attached  crushed  contacts 0/1/2/3+  steps   rebound m/s  wall s\n";
+      "  speed m/s  eta         dispersion  attached  crushed  contacts 0/1/2/3+  steps   rebound m/s  spin rad/s  wall s\n";
   for (const dem::DispersionRun& run : r.runs) {
     const std::string name = fmt::format("{:.6g}", run.speed_m_s);
     const std::string rg = g + "/" + name;
@@ -345,9 +345,10 @@ std::string write_carrier(io::H5Writer& w, const std::string& g, const std::stri
     append_frame(w, frames, run.state_before, def);
     append_frame(w, frames, run.state_after, def);
     const auto& cp = run.after.contact_points;
-    table += fmt::format("  {:<9.4g}  {:<10.4g}  {:<10.4f}  {:<8d}  {:<7d}  {}/{}/{}/{}{:>10}  {:<7d} {:<12.3g} {:.1f}{}\n",
+    table += fmt::format("  {:<9.4g}  {:<10.4g}  {:<10.4f}  {:<8d}  {:<7d}  {:<18}  {:<7d} {:<12.3g} {:<11.3g} {:.1f}{}\n",
                          run.speed_m_s, run.energy_ratio, run.dispersion_ratio, run.after.n_attached, run.n_crushed,
-                         cp[0], cp[1], cp[2], cp[3], "", run.steps, run.carrier_rebound_velocity_m_s, run.wall_s,
+                         fmt::format("{}/{}/{}/{}", cp[0], cp[1], cp[2], cp[3]), run.steps,
+                         run.carrier_rebound_velocity_m_s, run.carrier_omega_after.norm(), run.wall_s,
                          run.settled ? "" : " (NOT settled: impact_max_steps reached)");
   }
   const auto& cp = r.unit.metrics.contact_points;
