@@ -75,7 +75,9 @@ struct DispersionDef {
   std::int64_t build_max_steps = 400'000;
   // Impact: the wall (normal +z) lies wall_gap below the lowest point the shell can hold; the
   // unit moves along -z. A drug pressed between carrier and wall so far that its wall overlap
-  // exceeds crush_fraction x r_drug is taken out of the simulation (counted as crushed and
+  // exceeds crush_fraction x r_drug, or the overlap of one of its contacts exceeds
+  // crush_fraction x R* of that contact (ground between the carrier and drug on the wall; of two
+  // drug the one nearer the wall), is taken out of the simulation (counted as crushed and
   // detached): soft spheres cannot represent a particle ground between two bodies.
   double wall_gap = 0.2e-6;
   double crush_fraction = 0.25;
@@ -142,7 +144,7 @@ struct DispersionRun {
   double impact_energy_J = 0.0;  // 0.5 (m_c + m_d) V^2
   double dispersion_ratio = 0.0;
   double energy_ratio = 0.0;
-  int n_crushed = 0;  // taken out between carrier and wall (or leaving the domain)
+  int n_crushed = 0;  // drug taken out between carrier and wall (or leaving the domain)
   bool rebounded = false;
   bool settled = false;  // the end criterion was met before impact_max_steps
   double carrier_rebound_velocity_m_s = 0.0;  // carrier v_z at the end (> 0: away from the wall)

@@ -75,7 +75,8 @@ Schema dispersion_schema() {
   integer("dispersion.build_max_steps", d.build_max_steps, 1.0, "cap of the build (error when reached)");
   real("dispersion.wall_gap", "m", d.wall_gap, 0.0, false, "gap between the wall and the lowest possible drug");
   real("dispersion.crush_fraction", "", d.crush_fraction, 0.0, true,
-       "a drug whose wall overlap exceeds this x r_drug is taken out as crushed (< 0.5)");
+       "a drug whose wall overlap exceeds this x r_drug, or a contact overlap this x R*, is taken out as crushed "
+       "(< 0.5)");
   integer("dispersion.impact_check_interval", d.impact_check_interval, 1.0, "steps between end-of-run checks");
   integer("dispersion.stable_checks", d.stable_checks, 1.0,
           "checks after the rebound with the same attached drug that end a run");
