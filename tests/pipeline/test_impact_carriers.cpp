@@ -2,7 +2,8 @@
 // `admix impact` on multisphere carriers end to end: a small carrier set from `admix carriers`
 // (a sphere and an elongated spectrum body), an agglomerate from the quickstart shrunk by --set
 // overrides; the impact table carries carrier ids, names, descriptor rows and peak sizes; the
-// per-carrier distributions are in the file and the JSON; the posed meshes are stored and
+// per-carrier distributions are in the file and the JSON; the table is the same for 1 and 2
+// threads; the posed meshes are stored and
 // `export-vtk` indexes them at the snapshot times; a carriers .toml is built on the fly and a
 // carrier may be named by its id; an unknown carrier name or id is a located config error listing
 // the names the set has.
@@ -134,6 +135,21 @@ TEST(ImpactCarriers, TableDistributionsMeshesAndExport) {
   EXPECT_EQ(count, r.dims("/particles/impact_0000/position/value")[0]);
   EXPECT_EQ(s.find("multi_carriers_long.vtp"), std::string::npos);
   EXPECT_TRUE(fs::exists(scratch("multi_vtk") / "multi_carriers_long.vtp"));
+}
+
+TEST(ImpactCarriers, TableIdenticalForOneAndTwoThreads) {
+  test_support::run_json(make_impact_command(), kQuickstart, scratch("m1.h5"), small(carrier_set().string()), 1);
+  test_support::run_json(make_impact_command(), kQuickstart, scratch("m2.h5"), small(carrier_set().string()), 2);
+  io::H5Reader a(scratch("m1.h5"));
+  io::H5Reader b(scratch("m2.h5"));
+  for (const char* col : {"damage_ratio", "capture_ratio", "largest_fragment_fraction", "normalised_peak_size",
+                          "max_overlap_m", "direction", "carrier_descriptors"})
+    EXPECT_EQ(a.read_doubles(std::string("/impacts/") + col), b.read_doubles(std::string("/impacts/") + col)) << col;
+  EXPECT_EQ(a.read_ints("/impacts/fragment_sizes"), b.read_ints("/impacts/fragment_sizes"));
+  EXPECT_EQ(a.read_ints("/impacts/steps"), b.read_ints("/impacts/steps"));
+  EXPECT_EQ(a.read_ints("/impacts/carrier_id"), b.read_ints("/impacts/carrier_id"));
+  EXPECT_EQ(a.read_doubles("/observables/impact_sweep/by_carrier/largest_fragment_fraction/q75"),
+            b.read_doubles("/observables/impact_sweep/by_carrier/largest_fragment_fraction/q75"));
 }
 
 TEST(ImpactCarriers, CarriersConfigIsBuiltOnTheFly) {
