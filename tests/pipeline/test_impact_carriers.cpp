@@ -3,10 +3,9 @@
 // (a sphere and an elongated spectrum body), an agglomerate from the quickstart shrunk by --set
 // overrides; the impact table carries carrier ids, names, descriptor rows and peak sizes; the
 // per-carrier distributions are in the file and the JSON; the table is the same for 1 and 2
-// threads; the posed meshes are stored and
-// `export-vtk` indexes them at the snapshot times; a carriers .toml is built on the fly and a
-// carrier may be named by its id; an unknown carrier name or id is a located config error listing
-// the names the set has.
+// threads; the posed meshes are stored and `export-vtk` indexes them at the snapshot times; a
+// carriers .toml is built on the fly and a carrier may be named by its id; an unknown carrier
+// name or id is a located config error listing the names the set has.
 #include <gtest/gtest.h>
 
 #include <cmath>
