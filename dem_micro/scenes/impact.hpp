@@ -68,7 +68,9 @@ struct ImpactDef {
   // When set, every impact moves along this (normalised) direction instead of a seeded one
   // (benchmarks against a peer code that shoots along a lattice axis).
   std::optional<Eigen::Vector3d> fixed_direction;
-  double gap = 1e-6;  // surface gap between agglomerate and carrier at the start, m
+  // Surface gap at the start between the agglomerate and the carrier (its nearest sub-sphere for
+  // a multisphere carrier), m.
+  double gap = 1e-6;
   // Engine settings (0 = the engine's defaults: 0.2 of the Rayleigh time, automatic skin).
   double dt = 0.0;
   double dt_fraction = 0.2;
@@ -95,7 +97,7 @@ struct ImpactDef {
 struct ParticleSnapshot {
   std::int64_t step = 0;
   double time = 0.0;
-  std::vector<Eigen::Vector3d> position;  // primaries, then the carrier
+  std::vector<Eigen::Vector3d> position;  // primaries, then the carrier (the sphere, or the body's sub-spheres)
   std::vector<Eigen::Vector3d> velocity;
 };
 
