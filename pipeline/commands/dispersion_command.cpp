@@ -337,6 +337,11 @@ std::string write_carrier(io::H5Writer& w, const std::string& g, const std::stri
     w.write(rg + "/carrier_rebound_velocity_m_s", run.carrier_rebound_velocity_m_s);
     w.write(rg + "/carrier_omega_after_rad_s", xyz(run.carrier_omega_after));
     w.write(rg + "/momentum_before_kg_m_s", xyz(run.momentum_before));
+    const Eigen::Quaterniond& q = run.state_after.carrier_orientation;
+    w.write(rg + "/carrier_orientation_after_wxyz", std::vector<double>{q.w(), q.x(), q.y(), q.z()});
+    w.attribute(rg + "/carrier_orientation_after_wxyz", "meaning",
+                std::string("body -> world rotation of the carrier at the end (identity at impact; sphere: not tracked)"));
+    w.write(rg + "/carrier_position_after_m", xyz(run.state_after.carrier_position));
     w.write(rg + "/max_overlap_m", run.max_overlap_m);
     w.write(rg + "/steps", run.steps);
     w.write(rg + "/wall_s", run.wall_s);
