@@ -124,6 +124,18 @@ void find_meshes(const H5Reader& r, const std::string& path, std::vector<MeshDat
     out.push_back(std::move(m));
     return;
   }
+  // A carrier set of `admix carriers` stores each surface as <carrier>/mesh/{vertices_m, faces}.
+  if (r.exists(path + "/vertices_m") && r.exists(path + "/faces")) {
+    MeshData m;
+    m.path = path;
+    m.name = path.substr(1);
+    for (auto& c : m.name)
+      if (c == '/') c = '_';
+    m.vertices = r.read_doubles(path + "/vertices_m");
+    m.triangles = r.read_ints(path + "/faces");
+    out.push_back(std::move(m));
+    return;
+  }
   for (const auto& child : r.children(path)) {
     const std::string p = path + "/" + child;
     try {

@@ -47,7 +47,8 @@ struct VtkExport {
 };
 
 // Writes <out_dir>/<stem>_<group>_<frame>.vtp for every particle group and frame, carrier meshes
-// found anywhere under /carriers (groups holding `vertices` and `triangles`) as <stem>_<mesh>.vtp,
+// found anywhere under /carriers (groups holding `vertices` and `triangles`, or `vertices_m` and
+// `faces` as in a carrier set of `admix carriers`) as <stem>_<mesh>.vtp,
 // and one <stem>.pvd indexing all of them by time. A particle group that names its carrier
 // (/particles/<group>/carrier, as impact results do) gets that carrier's mesh, posed as stored,
 // indexed at each of its frame times, so the static carrier shows at every frame; meshes that no

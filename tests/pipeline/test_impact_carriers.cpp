@@ -134,6 +134,8 @@ TEST(ImpactCarriers, TableDistributionsMeshesAndExport) {
   EXPECT_EQ(count, r.dims("/particles/impact_0000/position/value")[0]);
   EXPECT_EQ(s.find("multi_carriers_long.vtp"), std::string::npos);
   EXPECT_TRUE(fs::exists(scratch("multi_vtk") / "multi_carriers_long.vtp"));
+  // The carrier set itself (meshes in its own layout, mesh/vertices_m and mesh/faces) exports too.
+  EXPECT_EQ(io::export_vtk(carrier_set(), scratch("set_vtk")).meshes, 2);
 }
 
 TEST(ImpactCarriers, TableIdenticalForOneAndTwoThreads) {
