@@ -51,7 +51,7 @@ Schema impact_schema() {
             .doc = "carrier name in the impact table (sphere target)"});
   s.add(Key{.path = "carrier.set", .type = Type::String, .optional = true,
             .doc = "multisphere carriers: a set from `admix carriers` (.h5), or a carriers config (.toml) built on the "
-                   "fly into <output stem>_carriers.h5; absent: the sphere"});
+                   "fly into <output stem>_carriers.h5 (relative to the working directory); absent: the sphere"});
   s.add(Key{.path = "carrier.names", .type = Type::StringList, .optional = true,
             .doc = "carriers of the set (names, or ids = indices in the set), in this order; absent or [\"all\"]: every "
                    "carrier in id order"});
