@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <limits>
 #include <map>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -67,8 +68,47 @@ struct ShapeLikelihood {
   }
 };
 
-// Log-likelihood with the parameter `which` fixed at exp(t) and the other maximised (Brent on its
-// logarithm over the shape range; the likelihood is unimodal there).
+// TOMS 748 on a bracket found by stepping out from the MLE. The statistic is evaluated through
+// nested maximisations, so rounding can make it non-monotonic near the ends; a bracket Boost
+// rejects is reported as no interval (the caller falls back to another method), not as a failed fit.
+template <class F>
+std::optional<std::pair<double, double>> solve_bracketed(F f, double lo, double hi,
+                                                         boost::math::tools::eps_tolerance<double> tol,
+                                                         std::uintmax_t& iterations) {
+  try {
+    return boost::math::tools::toms748_solve(f, lo, hi, tol, iterations);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+// Minimum of f on [lo, hi]: a grid scan finds the best cell, then Brent refines it within its two
+// neighbouring cells. Brent alone on the whole range can stop far from a sharply peaked optimum
+// (a tight sample, precision ~ 200, profiled over the mean on (0, 1) gave a profile 240 log units
+// below the maximum), which then broke the interval's bracket.
+template <class F>
+double bracketed_minimum(F f, double lo, double hi) {
+  constexpr int kCells = 64;
+  const double h = (hi - lo) / kCells;
+  int best = 0;
+  double f_best = f(lo);
+  for (int i = 1; i <= kCells; ++i) {
+    const double v = f(lo + h * i);
+    if (v < f_best) {
+      f_best = v;
+      best = i;
+    }
+  }
+  const double a = lo + h * std::max(0, best - 1);
+  const double b = lo + h * std::min(kCells, best + 1);
+  // Half the mantissa bits: Brent's best; the profile is then accurate to round-off.
+  std::uintmax_t iterations = 200;
+  const auto r = boost::math::tools::brent_find_minima(f, a, b, std::numeric_limits<double>::digits / 2, iterations);
+  return std::min(r.second, f_best);
+}
+
+// Log-likelihood with the parameter `which` fixed at exp(t) and the other maximised (over its
+// logarithm on the whole shape range: bracketed_minimum).
 double profile_log_likelihood(const ShapeLikelihood& ll, int which, double t) {
   const double fixed = std::exp(t);
   auto negative = [&](double v) {
@@ -76,11 +116,7 @@ double profile_log_likelihood(const ShapeLikelihood& ll, int which, double t) {
     const double l = which == 0 ? ll(fixed, free) : ll(free, fixed);
     return std::isfinite(l) ? -l : std::numeric_limits<double>::max();
   };
-  // Half the mantissa bits: Brent's best; the profile is then accurate to round-off.
-  std::uintmax_t iterations = 200;
-  const auto r = boost::math::tools::brent_find_minima(negative, kLogMin, kLogMax,
-                                                      std::numeric_limits<double>::digits / 2, iterations);
-  return -r.second;
+  return -bracketed_minimum(negative, kLogMin, kLogMax);
 }
 
 }  // namespace
@@ -98,6 +134,9 @@ ProfileInterval profile_shape_interval(const FamilyParams& mle, const Sample& s,
   auto excess = [&](double t) {
     return 2.0 * (l_max - profile_log_likelihood(ll, which, t)) - critical;
   };
+  // The statistic must start below the critical value at the MLE; otherwise the profile
+  // maximisation went astray (a flat or multimodal likelihood) and the caller uses another method.
+  if (!(excess(t_hat) < 0.0)) return out;
   double step = std::isfinite(se_log) && se_log > 0.0 ? std::clamp(se_log, 0.02, 2.0) : 0.5;
   double ends[2] = {0.0, 0.0};
   for (int side = 0; side < 2; ++side) {
@@ -113,6 +152,7 @@ ProfileInterval profile_shape_interval(const FamilyParams& mle, const Sample& s,
       outer = t_hat + dir * h;
       if (dir * (outer - limit) >= 0.0) outer = limit;
       f_outer = excess(outer);
+      if (std::isnan(f_outer)) return out;
       if (f_outer >= 0.0) {
         bracketed = true;
         break;
@@ -129,8 +169,9 @@ ProfileInterval profile_shape_interval(const FamilyParams& mle, const Sample& s,
     std::uintmax_t iterations = 100;
     const double lo = std::min(inner, outer);
     const double hi = std::max(inner, outer);
-    const auto root = boost::math::tools::toms748_solve(excess, lo, hi, tol, iterations);
-    ends[side] = 0.5 * (root.first + root.second);
+    const auto root = solve_bracketed(excess, lo, hi, tol, iterations);
+    if (!root) return out;
+    ends[side] = 0.5 * (root->first + root->second);
     if (!std::isfinite(ends[side])) return out;
   }
   out.interval = {std::exp(ends[0]), std::exp(ends[1])};
@@ -148,9 +189,7 @@ double profile_over(const ShapeLikelihood& ll, const Shapes& shapes, double thet
     const double l = a > 0.0 && b > 0.0 ? ll(a, b) : -std::numeric_limits<double>::infinity();
     return std::isfinite(l) ? -l : std::numeric_limits<double>::max();
   };
-  std::uintmax_t iterations = 200;
-  const auto r = boost::math::tools::brent_find_minima(negative, lo, hi, std::numeric_limits<double>::digits / 2, iterations);
-  return -r.second;
+  return -bracketed_minimum(negative, lo, hi);
 }
 
 }  // namespace
@@ -195,6 +234,7 @@ ProfileInterval profile_moment_interval(const FamilyParams& mle, const Sample& s
     const double l = profile(th);
     return std::isfinite(l) ? 2.0 * (l_max - l) - critical : 1e300;
   };
+  if (!(excess(theta_hat) < 0.0)) return out;
   double ends[2] = {0.0, 0.0};
   for (int side = 0; side < 2; ++side) {
     const double dir = side == 0 ? -1.0 : 1.0;
@@ -207,7 +247,9 @@ ProfileInterval profile_moment_interval(const FamilyParams& mle, const Sample& s
       inner = outer;
       outer = theta_hat + dir * h;
       if (dir * (outer - limit) >= 0.0) outer = limit;
-      if (excess(outer) >= 0.0) {
+      const double f_outer = excess(outer);
+      if (std::isnan(f_outer)) return out;
+      if (f_outer >= 0.0) {
         bracketed = true;
         break;
       }
@@ -217,8 +259,9 @@ ProfileInterval profile_moment_interval(const FamilyParams& mle, const Sample& s
     if (!bracketed) return out;
     auto tol = boost::math::tools::eps_tolerance<double>(40);
     std::uintmax_t iterations = 100;
-    const auto root = boost::math::tools::toms748_solve(excess, std::min(inner, outer), std::max(inner, outer), tol, iterations);
-    ends[side] = 0.5 * (root.first + root.second);
+    const auto root = solve_bracketed(excess, std::min(inner, outer), std::max(inner, outer), tol, iterations);
+    if (!root) return out;
+    ends[side] = 0.5 * (root->first + root->second);
   }
   if (which == 0) {
     out.interval = {1.0 / (1.0 + std::exp(-ends[0])), 1.0 / (1.0 + std::exp(-ends[1]))};

@@ -147,6 +147,35 @@ TEST(Bootstrap, ProfileIntervalOfTheShapesIsTheWaldIntervalAtLargeN) {
   EXPECT_GT(g.alpha_ci.high - g.alpha, 1.2 * (g.alpha - g.alpha_ci.low));
 }
 
+TEST(Bootstrap, ProfileIntervalsOfATightSample) {
+  // Capture ratios of 30 impacts at 6 m/s on one carrier (precision a + b ~ 240): profiling the
+  // variance over the mean on (0, 1) once stopped 240 log units below the maximum, and the
+  // interval search then failed the whole fit. Every interval must now come from the profile and
+  // contain its estimate.
+  Sample s;
+  s.x = {0.32, 0.32, 0.27, 0.29666666666666669, 0.29666666666666669, 0.38333333333333336, 0.28, 0.30333333333333334,
+         0.27, 0.3, 0.29333333333333333, 0.31666666666666665, 0.33, 0.28666666666666668, 0.26666666666666666,
+         0.32333333333333331, 0.27666666666666667, 0.26, 0.35666666666666669, 0.32333333333333331, 0.26333333333333331,
+         0.28666666666666668, 0.26666666666666666, 0.29666666666666669, 0.26666666666666666, 0.24666666666666667,
+         0.29666666666666669, 0.33, 0.30666666666666664, 0.27333333333333332};
+  FitOptions o;
+  o.families = {BoundedFamily::Beta};
+  o.bootstrap_replicates = 99;
+  o.gof_replicates = 0;
+  const records::BoundedFit f = fit_bounded(s, BoundedFamily::Beta, o, 1);
+  EXPECT_GT(f.alpha + f.beta, 150.0);
+  EXPECT_EQ(f.alpha_ci_method, records::IntervalMethod::ProfileLikelihood);
+  EXPECT_EQ(f.beta_ci_method, records::IntervalMethod::ProfileLikelihood);
+  EXPECT_EQ(f.mean_ci_method, records::IntervalMethod::ProfileLikelihood);
+  EXPECT_EQ(f.variance_ci_method, records::IntervalMethod::ProfileLikelihood);
+  EXPECT_LT(f.mean_ci.low, f.mean);
+  EXPECT_GT(f.mean_ci.high, f.mean);
+  EXPECT_LT(f.variance_ci.low, f.variance);
+  EXPECT_GT(f.variance_ci.high, f.variance);
+  // The mean's interval is close to mean -/+ 1.96 sd / sqrt(n) here (sd 0.03, n 30): +-0.011.
+  EXPECT_NEAR(f.mean_ci.high - f.mean_ci.low, 2 * 1.96 * std::sqrt(f.variance / 30.0), 0.15 * 2 * 1.96 * std::sqrt(f.variance / 30.0));
+}
+
 TEST(Bootstrap, EveryFamilyGetsProfileIntervalsContainingTheEstimate) {
   FitOptions o;
   o.bootstrap_replicates = 99;
