@@ -3,6 +3,10 @@
 #include "pipeline/commands/dem_keys.hpp"
 
 #include "pipeline/commands/progress.hpp"
+#include "pipeline/commands/registry.hpp"
+
+#include <algorithm>
+#include <stdexcept>
 
 namespace admix::pipeline {
 
@@ -115,6 +119,62 @@ dem::Agglomerate build_agglomerate_with_progress(const dem::AgglomerateDef& d, c
       d, [&](std::int64_t step, std::int64_t, const dem::Agglomerate&) { progress.update(step); });
   progress.finish();
   return a;
+}
+
+void add_carrier_set_keys(config::Schema& s, const std::string& what) {
+  using config::Key;
+  using config::Type;
+  s.add(Key{.path = "carrier.set", .type = Type::String, .optional = true,
+            .doc = "multisphere " + what + ": a set from `admix carriers` (.h5), or a carriers config (.toml) built on "
+                   "the fly into <output stem>_carriers.h5 (paths relative to the working directory); absent: the sphere"});
+  s.add(Key{.path = "carrier.names", .type = Type::StringList, .optional = true,
+            .doc = "carriers of the set (names, or ids = indices in the set), in this order; absent or [\"all\"]: every "
+                   "carrier in id order"});
+}
+
+std::filesystem::path carrier_set_file(const config::Config& cfg, const std::filesystem::path& out_path) {
+  const std::filesystem::path set = cfg.string("carrier.set");
+  if (!std::filesystem::exists(set)) throw config::InputError({cfg.error("carrier.set", set.string() + ": file not found")});
+  if (set.extension() != ".toml") return set;
+  const Command carriers = make_carriers_command();
+  const config::Config ccfg = config::load_config(carriers.schema(), set, {"output.meshes=false"});
+  CommonOptions copts;
+  copts.config_file = set;
+  copts.output = out_path.parent_path() / (out_path.stem().string() + "_carriers.h5");
+  copts.quiet = true;
+  copts.threads = 1;  // one carrier after another; the impacts are what the threads are for
+  if (carriers.run(ccfg, copts) != 0) throw std::runtime_error("building the carrier set " + set.string() + " failed");
+  return copts.output;
+}
+
+std::vector<io::StoredCarrier> read_carrier_set(const config::Config& cfg, const std::filesystem::path& file) {
+  std::vector<std::string> names;
+  try {
+    names = io::carrier_names(file);
+  } catch (const std::invalid_argument& e) {
+    throw config::InputError({cfg.error("carrier.set", e.what())});
+  }
+  const bool all = !cfg.has("carrier.names") || (cfg.strings("carrier.names").size() == 1 && cfg.strings("carrier.names")[0] == "all");
+  const std::vector<std::string> in_file = names;
+  if (!all) names = cfg.strings("carrier.names");
+  if (names.empty()) throw config::InputError({cfg.error("carrier.names", "at least one carrier name is needed")});
+  std::vector<io::StoredCarrier> out;
+  std::vector<config::Diagnostic> errors;
+  for (const auto& given : names) {
+    // A carrier id (its index in the set) stands for its name, unless a carrier is called so.
+    std::string name = given;
+    const bool digits = !given.empty() && given.find_first_not_of("0123456789") == std::string::npos;
+    if (digits && std::find(in_file.begin(), in_file.end(), given) == in_file.end() && given.size() < 9 &&
+        std::stoul(given) < in_file.size())
+      name = in_file[std::stoul(given)];
+    try {
+      out.push_back(io::read_carrier(file, name));
+    } catch (const std::invalid_argument& e) {
+      errors.push_back(cfg.error(cfg.has("carrier.names") ? "carrier.names" : "carrier.set", e.what()));
+    }
+  }
+  if (!errors.empty()) throw config::InputError(errors);
+  return out;
 }
 
 }  // namespace admix::pipeline

@@ -1,12 +1,16 @@
 // SPDX-License-Identifier: MIT
 // Config keys shared by the DEM subcommands (agglomerate, impact, dispersion): the material and
-// size of a sphere species, and the agglomerate builder of DESIGN.md §5, with their readers.
+// size of a sphere species, the agglomerate builder of DESIGN.md §5, and the multisphere carrier
+// set a scene takes its carriers from, with their readers.
 #pragma once
 
 #include "dem_micro/scenes/agglomerate.hpp"
 #include "pipeline/commands/command.hpp"
+#include "pipeline/io/carrier_io.hpp"
 
+#include <filesystem>
 #include <string>
+#include <vector>
 
 namespace admix::pipeline {
 
@@ -18,6 +22,17 @@ dem::Species read_species(const config::Config& c, const std::string& prefix);
 // [primary] and [agglomerate].
 void add_agglomerate_keys(config::Schema& s);
 dem::AgglomerateDef read_agglomerate_def(const config::Config& c);
+
+// carrier.set (a stored set or a carriers config) and carrier.names (names or ids; absent or
+// ["all"]: every carrier); `what` says what the carriers are for.
+void add_carrier_set_keys(config::Schema& s, const std::string& what);
+// The carrier set file: carrier.set itself, or for a carriers config the set it builds (the seeded
+// `admix carriers`, no STL/OFF meshes) as <output stem>_carriers.h5 beside the result.
+std::filesystem::path carrier_set_file(const config::Config& cfg, const std::filesystem::path& out_path);
+// The named carriers of the set, in the order given. A carrier id (its index in the set) stands
+// for its name unless a carrier is called so. Unknown names are config errors at carrier.names
+// (or carrier.set) naming the file and the carriers it has, all reported together.
+std::vector<io::StoredCarrier> read_carrier_set(const config::Config& cfg, const std::filesystem::path& file);
 
 // Builds with a progress line on the step count.
 dem::Agglomerate build_agglomerate_with_progress(const dem::AgglomerateDef& d, const CommonOptions& opts);

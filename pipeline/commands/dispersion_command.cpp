@@ -43,11 +43,7 @@ Schema dispersion_schema() {
   add_species_keys(s, "drug", 1.5e-6, "drug particle");
   s.add(Key{.path = "carrier.name", .type = Type::String, .default_value = std::string("sphere"),
             .doc = "carrier name in the summary (sphere carrier)"});
-  s.add(Key{.path = "carrier.set", .type = Type::String, .optional = true,
-            .doc = "multisphere carriers: a set from `admix carriers` (.h5), or a carriers config (.toml) built on the "
-                   "fly into <output stem>_carriers.h5; absent: the sphere"});
-  s.add(Key{.path = "carrier.names", .type = Type::StringList, .optional = true,
-            .doc = "carriers of the set, in this order; absent or [\"all\"]: every carrier in id order"});
+  add_carrier_set_keys(s, "carriers");
   const dem::DispersionDef d;
   auto real = [&](const std::string& path, const std::string& unit, double def, std::optional<double> min,
                   bool min_ex, const std::string& doc) {
@@ -145,56 +141,21 @@ dem::DispersionDef read_def(const config::Config& c) {
   return d;
 }
 
-// The carrier set file: carrier.set itself, or for a carriers config the set it builds (with
-// the seeded `admix carriers`, meshes as STL/OFF not written) beside the result.
-std::filesystem::path carrier_set_file(const config::Config& cfg, const std::filesystem::path& out_path) {
-  const std::filesystem::path set = cfg.string("carrier.set");
-  if (!std::filesystem::exists(set)) throw config::InputError({cfg.error("carrier.set", set.string() + ": file not found")});
-  if (set.extension() != ".toml") return set;
-  const Command carriers = make_carriers_command();
-  const config::Config ccfg = config::load_config(carriers.schema(), set, {"output.meshes=false"});
-  CommonOptions copts;
-  copts.config_file = set;
-  copts.output = out_path.parent_path() / (out_path.stem().string() + "_carriers.h5");
-  copts.quiet = true;
-  copts.threads = 1;
-  if (carriers.run(ccfg, copts) != 0) throw std::runtime_error("building the carrier set " + set.string() + " failed");
-  return copts.output;
-}
-
-// The named carriers of the set as dispersion carriers (all of them for none or ["all"]); an
-// unknown name is an error at carrier.names (or carrier.set) naming the file and its carriers.
+// The set's carriers as dispersion carriers (selection and errors: read_carrier_set).
 std::vector<dem::DispersionCarrier> read_carriers(const config::Config& cfg, const std::filesystem::path& file) {
-  std::vector<std::string> names;
-  try {
-    names = io::carrier_names(file);
-  } catch (const std::invalid_argument& e) {
-    throw config::InputError({cfg.error("carrier.set", e.what())});
-  }
-  const bool all = !cfg.has("carrier.names") ||
-                   (cfg.strings("carrier.names").size() == 1 && cfg.strings("carrier.names")[0] == "all");
-  if (!all) names = cfg.strings("carrier.names");
-  if (names.empty()) throw config::InputError({cfg.error("carrier.names", "at least one carrier name is needed")});
   std::vector<dem::DispersionCarrier> out;
-  std::vector<config::Diagnostic> errors;
-  for (const auto& name : names) {
-    try {
-      const io::StoredCarrier sc = io::read_carrier(file, name);
-      dem::DispersionCarrier c;
-      c.name = sc.name;
-      c.offsets = sc.body.offsets;
-      c.radii = sc.body.radii;
-      c.site_work_of_adhesion = sc.body.site_surface_energy;
-      c.site_energy_median = sc.body.site_energy_median;
-      c.site_energy_geometric_sd = sc.body.site_energy_geometric_sd;
-      c.mass = sc.body.mass;
-      c.principal_inertia = sc.body.principal_inertia;
-      out.push_back(std::move(c));
-    } catch (const std::invalid_argument& e) {
-      errors.push_back(cfg.error(cfg.has("carrier.names") ? "carrier.names" : "carrier.set", e.what()));
-    }
+  for (const io::StoredCarrier& sc : read_carrier_set(cfg, file)) {
+    dem::DispersionCarrier c;
+    c.name = sc.name;
+    c.offsets = sc.body.offsets;
+    c.radii = sc.body.radii;
+    c.site_work_of_adhesion = sc.body.site_surface_energy;
+    c.site_energy_median = sc.body.site_energy_median;
+    c.site_energy_geometric_sd = sc.body.site_energy_geometric_sd;
+    c.mass = sc.body.mass;
+    c.principal_inertia = sc.body.principal_inertia;
+    out.push_back(std::move(c));
   }
-  if (!errors.empty()) throw config::InputError(errors);
   return out;
 }
 

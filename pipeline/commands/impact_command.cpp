@@ -49,12 +49,7 @@ Schema impact_schema() {
                    "target carrier (frozen): a sphere of this radius, or with carrier.set the material of the bodies");
   s.add(Key{.path = "carrier.name", .type = Type::String, .default_value = std::string("sphere"),
             .doc = "carrier name in the impact table (sphere target)"});
-  s.add(Key{.path = "carrier.set", .type = Type::String, .optional = true,
-            .doc = "multisphere carriers: a set from `admix carriers` (.h5), or a carriers config (.toml) built on the "
-                   "fly into <output stem>_carriers.h5 (relative to the working directory); absent: the sphere"});
-  s.add(Key{.path = "carrier.names", .type = Type::StringList, .optional = true,
-            .doc = "carriers of the set (names, or ids = indices in the set), in this order; absent or [\"all\"]: every "
-                   "carrier in id order"});
+  add_carrier_set_keys(s, "impact targets");
   const dem::ImpactDef d;
   s.add(Key{.path = "impact.speeds", .type = Type::RealList, .unit = "m/s", .default_value = std::vector<double>{1.0},
             .min = 0.0, .min_exclusive = true, .doc = "impact speeds V"});
@@ -133,55 +128,6 @@ double mean_of(const std::vector<dem::ImpactOutcome>& v, double records::ImpactR
   double s = 0.0;
   for (const auto& o : v) s += o.record.*field;
   return v.empty() ? 0.0 : s / static_cast<double>(v.size());
-}
-
-// The carrier set file: carrier.set itself, or for a carriers config the set it builds (with
-// the seeded `admix carriers`, meshes as STL/OFF not written) beside the result.
-std::filesystem::path carrier_set_file(const config::Config& cfg, const std::filesystem::path& out_path) {
-  const std::filesystem::path set = cfg.string("carrier.set");
-  if (set.extension() != ".toml") return set;
-  if (!std::filesystem::exists(set)) throw config::InputError({cfg.error("carrier.set", set.string() + ": file not found")});
-  const Command carriers = make_carriers_command();
-  const config::Config ccfg = config::load_config(carriers.schema(), set, {"output.meshes=false"});
-  CommonOptions copts;
-  copts.config_file = set;
-  copts.output = out_path.parent_path() / (out_path.stem().string() + "_carriers.h5");
-  copts.quiet = true;
-  copts.threads = 1;  // one carrier after another; the impacts are what the threads are for
-  if (carriers.run(ccfg, copts) != 0) throw std::runtime_error("building the carrier set " + set.string() + " failed");
-  return copts.output;
-}
-
-// The named carriers of the set (all of them for none or ["all"]); an unknown name is an error at
-// carrier.names (or carrier.set) naming the file and the carriers it has.
-std::vector<io::StoredCarrier> read_carriers(const config::Config& cfg, const std::filesystem::path& file) {
-  std::vector<std::string> names;
-  try {
-    names = io::carrier_names(file);
-  } catch (const std::invalid_argument& e) {
-    throw config::InputError({cfg.error("carrier.set", e.what())});
-  }
-  const bool all = !cfg.has("carrier.names") || (cfg.strings("carrier.names").size() == 1 && cfg.strings("carrier.names")[0] == "all");
-  const std::vector<std::string> in_file = names;
-  if (!all) names = cfg.strings("carrier.names");
-  if (names.empty()) throw config::InputError({cfg.error("carrier.names", "at least one carrier name is needed")});
-  std::vector<io::StoredCarrier> out;
-  std::vector<config::Diagnostic> errors;
-  for (const auto& given : names) {
-    // A carrier id (its index in the set) stands for its name, unless a carrier is called so.
-    std::string name = given;
-    const bool digits = !given.empty() && given.find_first_not_of("0123456789") == std::string::npos;
-    if (digits && std::find(in_file.begin(), in_file.end(), given) == in_file.end() && given.size() < 9 &&
-        std::stoul(given) < in_file.size())
-      name = in_file[std::stoul(given)];
-    try {
-      out.push_back(io::read_carrier(file, name));
-    } catch (const std::invalid_argument& e) {
-      errors.push_back(cfg.error(cfg.has("carrier.names") ? "carrier.names" : "carrier.set", e.what()));
-    }
-  }
-  if (!errors.empty()) throw config::InputError(errors);
-  return out;
 }
 
 void write_snapshots(io::H5Writer& w, const dem::ImpactOutcome& o, int impact, const dem::Agglomerate& agg,
@@ -305,7 +251,7 @@ int run_impact_command(const config::Config& cfg, const CommonOptions& opts) {
   // Carriers first: a wrong name fails before the agglomerate is built.
   if (cfg.has("carrier.set")) {
     const std::filesystem::path set = carrier_set_file(cfg, out_path);
-    for (const auto& c : read_carriers(cfg, set)) def.carriers.push_back(io::impact_target(c));
+    for (const auto& c : read_carrier_set(cfg, set)) def.carriers.push_back(io::impact_target(c));
   }
   dem::Agglomerate agg;
   if (cfg.has("agglomerate.file")) {
