@@ -40,4 +40,10 @@ double json_number(const std::string& json, const std::string& key) {
   return std::stod(json.substr(p + tag.size()));
 }
 
+std::filesystem::path scratch_file(const std::string& folder, const std::string& name) {
+  const std::filesystem::path dir = std::filesystem::path(ADMIX_BINARY_DIR) / "test_scratch" / folder;
+  std::filesystem::create_directories(dir);
+  return dir / name;
+}
+
 }  // namespace admix::pipeline::test_support

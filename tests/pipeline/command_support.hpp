@@ -16,6 +16,9 @@ namespace admix::pipeline::test_support {
 std::string run_json(const Command& cmd, const std::filesystem::path& config_file, const std::filesystem::path& out,
                      const std::vector<std::string>& overrides = {}, int threads = 0);
 
+// A file `name` in the scratch folder <build>/test_scratch/<folder> (created on demand).
+std::filesystem::path scratch_file(const std::string& folder, const std::string& name);
+
 // The number after "key": in a flat JSON line (a test failure and NaN when it is absent).
 double json_number(const std::string& json, const std::string& key);
 

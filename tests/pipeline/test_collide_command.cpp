@@ -20,11 +20,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::path(ADMIX_BINARY_DIR) / "test_scratch" / "collide";
-  fs::create_directories(dir);
-  return dir / name;
-}
+fs::path scratch(const std::string& name) { return test_support::scratch_file("collide", name); }
 
 // Runs the command on a verify config; returns the JSON line (last stdout line).
 std::string run_verify(const std::string& name, const fs::path& out, std::vector<std::string> overrides = {}) {

@@ -24,11 +24,7 @@ namespace {
 namespace fs = std::filesystem;
 using test_support::json_number;
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::path(ADMIX_BINARY_DIR) / "test_scratch" / "dispersion_command";
-  fs::create_directories(dir);
-  return dir / name;
-}
+fs::path scratch(const std::string& name) { return test_support::scratch_file("dispersion_command", name); }
 
 // The first number of a list "key": [x, ...] in a flat JSON line.
 double first_of_list(const std::string& json, const std::string& key) {

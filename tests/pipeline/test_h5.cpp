@@ -2,6 +2,8 @@
 // HDF5 layer: round trips, time-series appends, and the write-to-temporary-then-rename rule.
 #include "pipeline/io/h5.hpp"
 
+#include "command_support.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -11,11 +13,7 @@ using namespace admix::pipeline::io;
 namespace fs = std::filesystem;
 
 namespace {
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::path(ADMIX_BINARY_DIR) / "test_scratch" / "h5";
-  fs::create_directories(dir);
-  return dir / name;
-}
+fs::path scratch(const std::string& name) { return admix::pipeline::test_support::scratch_file("h5", name); }
 }  // namespace
 
 TEST(H5, RoundTripsDatasetsAndAttributes) {

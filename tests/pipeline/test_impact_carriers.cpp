@@ -29,11 +29,7 @@ namespace {
 namespace fs = std::filesystem;
 using test_support::json_number;
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::path(ADMIX_BINARY_DIR) / "test_scratch" / "impact_carriers";
-  fs::create_directories(dir);
-  return dir / name;
-}
+fs::path scratch(const std::string& name) { return test_support::scratch_file("impact_carriers", name); }
 
 const fs::path kQuickstart = fs::path(ADMIX_SOURCE_DIR) / "configs" / "quickstart.toml";
 

@@ -23,11 +23,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::path(ADMIX_BINARY_DIR) / "test_scratch" / "impact";
-  fs::create_directories(dir);
-  return dir / name;
-}
+fs::path scratch(const std::string& name) { return test_support::scratch_file("impact", name); }
 
 const fs::path kQuickstart = fs::path(ADMIX_SOURCE_DIR) / "configs" / "quickstart.toml";
 const fs::path kAgglomerate = fs::path(ADMIX_SOURCE_DIR) / "configs" / "impact" / "agglomerate.toml";

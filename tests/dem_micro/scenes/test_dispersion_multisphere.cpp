@@ -13,6 +13,8 @@
 //   * drug layers and the log-scale force statistics against values worked by hand.
 #include "dem_micro/scenes/dispersion.hpp"
 
+#include "scenes_support.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -20,6 +22,8 @@
 
 namespace admix::dem {
 namespace {
+
+using test::hand_work_of_separation;
 
 using V3 = Eigen::Vector3d;
 constexpr double kPi = std::numbers::pi;
@@ -112,22 +116,6 @@ TEST(DispersionMultisphere, OneSphereBodyGivesTheSphericalCarrierResults) {
   EXPECT_GT(sphere.runs[1].dispersion_ratio, 0.0);  // something detaches: the comparison is not vacuous
 }
 
-// W = -integral_{-delta_C}^{delta_eq} F d delta along the attached JKR branch, parametrised by
-// the contact radius a in [a_min, a0] (delta(a) and F(a) of DESIGN.md §3), Simpson's rule.
-double hand_work_of_separation(double gamma, double r_star, double e_star) {
-  const double a0 = std::cbrt(9.0 * kPi * gamma * r_star * r_star / (2.0 * e_star));
-  const double a_min = a0 / std::pow(6.0, 2.0 / 3.0);
-  auto integrand = [&](double a) {
-    const double force = 4.0 * e_star * a * a * a / (3.0 * r_star) - std::sqrt(8.0 * kPi * gamma * e_star * a * a * a);
-    const double ddelta_da = 2.0 * a / r_star - 0.5 * std::sqrt(2.0 * kPi * gamma / (e_star * a));
-    return force * ddelta_da;
-  };
-  const int n = 20000;
-  const double h = (a0 - a_min) / n;
-  double s = integrand(a_min) + integrand(a0);
-  for (int k = 1; k < n; ++k) s += (k % 2 ? 4.0 : 2.0) * integrand(a_min + k * h);
-  return -s * h / 3.0;
-}
 
 // A drug touching sub-spheres of radii R1 at c1 and R2 at c2, each with overlap `ov`: the centre
 // lies on the circle where the two spheres of radii R_k + r - ov meet, in the x-z plane, z > 0.

@@ -5,6 +5,8 @@
 // (no directions, overlapping primaries, bad speeds) is refused by name.
 #include "dem_micro/scenes/impact.hpp"
 
+#include "scenes_support.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,36 +15,11 @@
 namespace admix::dem {
 namespace {
 
-Species drug() {
-  Species s;
-  s.name = "drug";
-  s.radius = 2.5e-6;
-  s.density = 1500.0;
-  s.material = Material{.youngs_modulus = 1e8, .poisson_ratio = 0.3, .restitution = 0.5, .sliding_friction = 0.5};
-  s.work_of_adhesion = 0.02;
-  return s;
-}
-
 Species carrier(double radius) {
-  Species s = drug();
+  Species s = test::impact_drug();
   s.name = "carrier";
   s.radius = radius;
   return s;
-}
-
-// A small lattice agglomerate (the anchor scene's construction, 7.5 um sphere).
-const Agglomerate& small_agglomerate() {
-  static const Agglomerate a = [] {
-    AgglomerateDef d;
-    d.primary = drug();
-    d.placement = AgglomeratePlacement::LatticeSphere;
-    d.lattice_radius = 7.5e-6;
-    d.pull_fraction = 0.0;
-    d.relax_steps = 1000;
-    d.settle = false;
-    return build_agglomerate(d);
-  }();
-  return a;
 }
 
 TEST(Impact, SweepIdenticalForOneAndTwoThreads) {
@@ -54,9 +31,9 @@ TEST(Impact, SweepIdenticalForOneAndTwoThreads) {
   d.check_interval = 500;
   d.max_steps = 6000;
   d.threads = 1;
-  const ImpactSweep one = run_impact_sweep(small_agglomerate(), d);
+  const ImpactSweep one = run_impact_sweep(test::small_lattice_agglomerate(), d);
   d.threads = 2;
-  const ImpactSweep two = run_impact_sweep(small_agglomerate(), d);
+  const ImpactSweep two = run_impact_sweep(test::small_lattice_agglomerate(), d);
   ASSERT_EQ(one.impacts.size(), 6u);
   ASSERT_EQ(two.impacts.size(), 6u);
   for (std::size_t k = 0; k < 6; ++k) {
@@ -85,7 +62,7 @@ TEST(Impact, TenMetresPerSecondStaysFiniteWithHertzianMaxOverlap) {
   d.speeds = {10.0};
   d.n_directions = 1;
   d.fixed_steps = 3000;
-  const ImpactOutcome o = run_impact(small_agglomerate(), d, 0, 0);
+  const ImpactOutcome o = run_impact(test::small_lattice_agglomerate(), d, 0, 0);
   const auto& r = o.record;
   EXPECT_TRUE(std::isfinite(r.max_overlap_m));
   EXPECT_TRUE(std::isfinite(r.damage_ratio));
@@ -110,7 +87,7 @@ TEST(Impact, SlowImpactIsCapturedAndFastOneBreaksMore) {
   d.check_interval = 1000;
   d.max_steps = 30000;
   d.threads = 2;
-  const ImpactSweep s = run_impact_sweep(small_agglomerate(), d);
+  const ImpactSweep s = run_impact_sweep(test::small_lattice_agglomerate(), d);
   for (int k = 0; k < 2; ++k) {
     const auto& slow = s.impacts[static_cast<std::size_t>(k)].record;
     const auto& fast = s.impacts[static_cast<std::size_t>(2 + k)].record;
@@ -129,16 +106,16 @@ TEST(Impact, RefusesBadInput) {
   d.target = carrier(30e-6);
   d.n_directions = 0;
   try {
-    validate_impact(small_agglomerate(), d);
+    validate_impact(test::small_lattice_agglomerate(), d);
     FAIL() << "0 directions must be refused";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("direction count"), std::string::npos) << e.what();
   }
   d.n_directions = 3;
   d.speeds = {1.0, -2.0};
-  EXPECT_THROW(validate_impact(small_agglomerate(), d), std::invalid_argument);
+  EXPECT_THROW(validate_impact(test::small_lattice_agglomerate(), d), std::invalid_argument);
   d.speeds = {1.0};
-  Agglomerate bad = small_agglomerate();
+  Agglomerate bad = test::small_lattice_agglomerate();
   bad.positions[1] = bad.positions[0] + Eigen::Vector3d(1e-6, 0, 0);
   try {
     run_impact_sweep(bad, d);

@@ -10,6 +10,8 @@
 #include "dem_micro/scenes/seeded_random.hpp"
 #include "dem_micro/shapes/icosphere.hpp"
 
+#include "scenes_support.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -20,35 +22,11 @@ namespace {
 
 using V3 = Eigen::Vector3d;
 
-Species drug() {
-  Species s;
-  s.name = "drug";
-  s.radius = 2.5e-6;
-  s.density = 1500.0;
-  s.material = Material{.youngs_modulus = 1e8, .poisson_ratio = 0.3, .restitution = 0.5, .sliding_friction = 0.5};
-  s.work_of_adhesion = 0.02;
-  return s;
-}
-
 Species carrier_material() {
-  Species s = drug();
+  Species s = test::impact_drug();
   s.name = "carrier";
   s.radius = 10e-6;  // not used by a multisphere target
   return s;
-}
-
-const Agglomerate& small_agglomerate() {
-  static const Agglomerate a = [] {
-    AgglomerateDef d;
-    d.primary = drug();
-    d.placement = AgglomeratePlacement::LatticeSphere;
-    d.lattice_radius = 7.5e-6;
-    d.pull_fraction = 0.0;
-    d.relax_steps = 1000;
-    d.settle = false;
-    return build_agglomerate(d);
-  }();
-  return a;
 }
 
 shapes::TriangleMesh sphere_mesh(const V3& centre, double radius, int level) {
@@ -94,7 +72,7 @@ TEST(ImpactMultisphere, StartIsGapFromNearestSubSphere) {
   // nearest sub-sphere is at +8 um, so s = 8 + 10 + r + gap um; along y the path passes between
   // the two sub-spheres and first reaches them when sqrt(8^2 + s^2) = 10 + r + gap.
   Agglomerate one;
-  one.primary = drug();
+  one.primary = test::impact_drug();
   one.positions = {V3(1e-6, 2e-6, 3e-6)};  // the centroid is the primary itself
   one.radii = {2.5e-6};
   const CarrierTarget c = dumbbell();
@@ -104,7 +82,7 @@ TEST(ImpactMultisphere, StartIsGapFromNearestSubSphere) {
 
   // A real agglomerate from seeded directions: every primary is at least `gap` from every
   // sub-sphere, the nearest pair exactly `gap`.
-  const Agglomerate& agg = small_agglomerate();
+  const Agglomerate& agg = test::small_lattice_agglomerate();
   V3 centroid = V3::Zero();
   for (const auto& x : agg.positions) centroid += x;
   centroid /= static_cast<double>(agg.positions.size());
@@ -137,7 +115,7 @@ TEST(ImpactMultisphere, CapturedThroughSecondSubSphere) {
   d.fixed_direction = V3(-1, 0, 0);  // onto the sub-sphere at +x (the body's second)
   d.speeds = {0.05};
   d.n_directions = 1;
-  const ImpactSweep stick = run_impact_sweep(small_agglomerate(), d);
+  const ImpactSweep stick = run_impact_sweep(test::small_lattice_agglomerate(), d);
   const records::ImpactRecord& r = stick.impacts.at(0).record;
   EXPECT_EQ(r.carrier_id, 3);
   EXPECT_EQ(r.carrier_name, "dumbbell");
@@ -149,7 +127,7 @@ TEST(ImpactMultisphere, CapturedThroughSecondSubSphere) {
   // JKR contacts with the sub-spheres.
   d.gamma_carrier_drug = 0.0;
   d.speeds = {0.5};
-  const ImpactSweep bounce = run_impact_sweep(small_agglomerate(), d);
+  const ImpactSweep bounce = run_impact_sweep(test::small_lattice_agglomerate(), d);
   EXPECT_DOUBLE_EQ(bounce.impacts.at(0).record.capture_ratio, 0.0);
 }
 
@@ -159,7 +137,7 @@ TEST(ImpactMultisphere, PeakSizeOfSphericalCarrierIsOne) {
   d.speeds = {1.0};
   d.n_directions = 2;
   d.master_seed = 5;
-  const ImpactSweep s = run_impact_sweep(small_agglomerate(), d);
+  const ImpactSweep s = run_impact_sweep(test::small_lattice_agglomerate(), d);
   for (const auto& o : s.impacts) {
     // Level-5 icosphere: volume deficit 3e-4; the caps here have h of a few um.
     EXPECT_NEAR(o.record.normalised_peak_size, 1.0, 0.01) << "direction " << o.direction_index;
@@ -177,9 +155,9 @@ TEST(ImpactMultisphere, SweepIdenticalForOneAndTwoThreads) {
   d.master_seed = 42;
   d.max_steps = 6000;
   d.threads = 1;
-  const ImpactSweep one = run_impact_sweep(small_agglomerate(), d);
+  const ImpactSweep one = run_impact_sweep(test::small_lattice_agglomerate(), d);
   d.threads = 2;
-  const ImpactSweep two = run_impact_sweep(small_agglomerate(), d);
+  const ImpactSweep two = run_impact_sweep(test::small_lattice_agglomerate(), d);
   ASSERT_EQ(one.impacts.size(), 8u);
   ASSERT_EQ(two.impacts.size(), 8u);
   for (std::size_t k = 0; k < one.impacts.size(); ++k) {
@@ -207,7 +185,7 @@ TEST(ImpactMultisphere, BadCarrierIsRefusedByName) {
   c.radii.pop_back();
   d.carriers = {c};
   try {
-    validate_impact(small_agglomerate(), d);
+    validate_impact(test::small_lattice_agglomerate(), d);
     FAIL() << "accepted a carrier with mismatched sub-spheres";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("dumbbell"), std::string::npos) << e.what();

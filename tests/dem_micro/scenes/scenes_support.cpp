@@ -1,0 +1,50 @@
+// SPDX-License-Identifier: MIT
+// Helpers shared by the scene tests (see scenes_support.hpp).
+#include "scenes_support.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace admix::dem::test {
+
+Species impact_drug() {
+  Species s;
+  s.name = "drug";
+  s.radius = 2.5e-6;
+  s.density = 1500.0;
+  s.material = Material{.youngs_modulus = 1e8, .poisson_ratio = 0.3, .restitution = 0.5, .sliding_friction = 0.5};
+  s.work_of_adhesion = 0.02;
+  return s;
+}
+
+const Agglomerate& small_lattice_agglomerate() {
+  static const Agglomerate a = [] {
+    AgglomerateDef d;
+    d.primary = impact_drug();
+    d.placement = AgglomeratePlacement::LatticeSphere;
+    d.lattice_radius = 7.5e-6;
+    d.pull_fraction = 0.0;
+    d.relax_steps = 1000;
+    d.settle = false;
+    return build_agglomerate(d);
+  }();
+  return a;
+}
+
+double hand_work_of_separation(double gamma, double r_star, double e_star) {
+  constexpr double kPi = std::numbers::pi;
+  const double a0 = std::cbrt(9.0 * kPi * gamma * r_star * r_star / (2.0 * e_star));
+  const double a_min = a0 / std::pow(6.0, 2.0 / 3.0);
+  auto integrand = [&](double a) {
+    const double force = 4.0 * e_star * a * a * a / (3.0 * r_star) - std::sqrt(8.0 * kPi * gamma * e_star * a * a * a);
+    const double ddelta_da = 2.0 * a / r_star - 0.5 * std::sqrt(2.0 * kPi * gamma / (e_star * a));
+    return force * ddelta_da;
+  };
+  const int n = 20000;
+  const double h = (a0 - a_min) / n;
+  double s = integrand(a_min) + integrand(a0);
+  for (int k = 1; k < n; ++k) s += (k % 2 ? 4.0 : 2.0) * integrand(a_min + k * h);
+  return -s * h / 3.0;
+}
+
+}  // namespace admix::dem::test

@@ -1,0 +1,21 @@
+// SPDX-License-Identifier: MIT
+// Helpers shared by the scene tests: the 5 um drug primary of the impact tests, the small lattice
+// agglomerate they shoot, and the JKR work of separation integrated by hand from the analytic
+// curves (Johnson, Kendall & Roberts 1971), independent of the contact-law code.
+#pragma once
+
+#include "dem_micro/scenes/agglomerate.hpp"
+
+namespace admix::dem::test {
+
+// 5 um diameter, rho 1500, E 1e8, nu 0.3, e 0.5, mu_s 0.5, Gamma 0.02 J/m^2.
+Species impact_drug();
+
+// The anchor scene's lattice construction in a 7.5 um sphere, relaxed 1000 steps (built once).
+const Agglomerate& small_lattice_agglomerate();
+
+// W = -integral of F_ne d delta along the attached branch from a0 (delta = 0) to a_min
+// (delta = -delta_C), by Simpson's rule on 20000 intervals of the contact radius.
+double hand_work_of_separation(double gamma, double r_star, double e_star);
+
+}  // namespace admix::dem::test
