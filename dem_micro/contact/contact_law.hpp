@@ -4,7 +4,8 @@
 // Mindlin no-slip tangential spring with the adhesion-aware Coulomb limit (Thornton 1991), and
 // constant directional rolling torque (Zhou et al. 1999). SI units throughout.
 // Implementation: material.cpp (pair properties, validation), jkr_normal.cpp (the JKR curves),
-// contact_law.cpp (the per-step law: damping, tangential, rolling).
+// contact_law.cpp (the per-step law: damping, tangential, rolling), contact_kernel.hpp (the
+// per-step law as the inline kernel the engine's loops use).
 //
 // Conventions (the engine relies on them):
 //   * n is the unit normal pointing from body i to body j; delta = R_i + R_j - |x_j - x_i|
@@ -66,6 +67,9 @@ struct ContactScale {
   double s_min = 0.0;      // sqrt(a_min)
   double damp_n = 0.0;     // 2 sqrt(5/6) beta sqrt(2 E* m*): F_nd = damp_n sqrt(a) v_n
   double damp_t = 0.0;     // 2 sqrt(5/6) beta sqrt(8 G* m*): F_td = damp_t sqrt(a) v_t
+  double f_cubic = 0.0;    // 4 E* / (3 R*):  F_ne = f_cubic a^3 - f_adhesive a^(3/2)
+  double f_adhesive = 0.0; // 2 E* c_jkr
+  double inv_roll_inertia = 0.0;  // 1 / (0.4 m* R*^2), for the rolling switch-off threshold
 };
 // Throws std::invalid_argument unless R_star > 0 and m_star > 0 (both finite). The scale is
 // derived from the final pair material: make it again after changing any field of pm.
@@ -74,7 +78,8 @@ ContactScale make_contact_scale(const PairMaterial& pm, double R_star, double m_
 // Persistent per-contact state (the hysteresis is explicit here, as LAMMPS's touch flag).
 struct ContactHistory {
   Vec3 xi = Vec3::Zero();  // Mindlin tangential displacement, in the current tangent plane
-  double a = 0.0;          // contact radius of the last step (warm start of the JKR solve)
+  double a = 0.0;          // contact radius of the last step
+  double s = 0.0;          // its square root (warm start of the JKR solve, which works in sqrt(a))
   bool touching = false;   // true from first touch until delta <= -delta_C
 };
 
@@ -96,9 +101,9 @@ struct ContactResult {
 };
 
 // JKR normal law on its own, for tests, tables and energy bookkeeping.
-// Contact radius a(delta) on the stable (a >= a_min) branch: a safeguarded Newton iteration on
+// Contact radius a(delta) on the stable (a >= a_min) branch: a safeguarded Halley iteration on
 // the quartic in sqrt(a) from a_guess (at most a few steps), falling back to its closed-form
-// (Ferrari) root when a_guess <= 0 or Newton does not converge quickly. For delta <= -delta_C it
+// (Ferrari) root when a_guess <= 0 or the iteration does not converge quickly. For delta <= -delta_C it
 // returns a_min; with Gamma = 0 it is the Hertz radius sqrt(R* max(delta, 0)).
 double jkr_contact_radius(const PairMaterial& pm, const ContactScale& cs, double delta, double a_guess);
 // Contact radius, its square root and the elastic force from one solve (what evaluate_contact uses).

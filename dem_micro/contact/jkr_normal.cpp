@@ -16,6 +16,8 @@
 // F_ne = (4/3) E* sqrt(R*) delta^(3/2), U = (8/15) E* sqrt(R*) delta^(5/2), and skips the solve.
 #include "dem_micro/contact/contact_law.hpp"
 
+#include "dem_micro/contact/contact_kernel.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -64,39 +66,14 @@ double jkr_force(const PairMaterial& pm, const ContactScale& cs, double a) {
   return pm.E_star * (4.0 * a * a * a / (3.0 * cs.R_star) - 2.0 * c * a * std::sqrt(a));
 }
 
-namespace {
+namespace detail {
 
-// The stable root s = sqrt(a) of s^4 - cR s - R delta = 0 for -delta_C < delta (Gamma > 0).
-double stable_root(const ContactScale& cs, double delta, double a_guess) {
+double jkr_stable_root_closed(const ContactScale& cs, double delta) {
   const double R = cs.R_star;
   const double cR = cs.c_jkr * R;
   const double Rdelta = R * delta;
   auto f = [&](double s) { return s * s * s * s - cR * s - Rdelta; };
   auto fp = [&](double s) { return 4.0 * s * s * s - cR; };
-
-  // Warm start: Newton on the convex f from any s on the stable side (f' > 0) converges
-  // monotonically (after at most one overshoot) to the stable root. Quadratic convergence
-  // makes the step after one of relative size <= 1e-7 accurate to ~1e-14 away from the fold
-  // (error ~ 1.5 (step/s)^2 s^3 / (s^3 - s_min^3)), so that is where it stops. A few steps from
-  // the previous step's radius suffice; if they do not, or the guess lies at or beyond the fold,
-  // the closed form is taken instead, so the work per call is bounded.
-  constexpr int kMaxNewton = 6;
-  constexpr double kTol = 1e-7;
-  if (a_guess > 0.0 && std::isfinite(a_guess)) {
-    double s = std::sqrt(a_guess);
-    for (int it = 0; it < kMaxNewton; ++it) {
-      const double d = fp(s);
-      if (!(d > 0.0)) {
-        break;  // at or beyond the fold: no monotone convergence from here
-      }
-      const double step = f(s) / d;
-      s -= step;
-      if (std::abs(step) <= kTol * s) {
-        return std::max(s, cs.s_min);
-      }
-    }
-  }
-
   double s = stable_root_closed_form(cR, Rdelta);
   // Polish the closed form with at most two Newton steps, each kept only if it lowers |f|:
   // near the fold (f' -> 0) a step could otherwise jump off the branch.
@@ -114,7 +91,7 @@ double stable_root(const ContactScale& cs, double delta, double a_guess) {
   return std::max(s, cs.s_min);
 }
 
-}  // namespace
+}  // namespace detail
 
 double jkr_contact_radius(const PairMaterial& pm, const ContactScale& cs, double delta, double a_guess) {
   if (pm.gamma <= 0.0) {
@@ -123,27 +100,12 @@ double jkr_contact_radius(const PairMaterial& pm, const ContactScale& cs, double
   if (delta <= -cs.delta_C) {
     return cs.a_min;
   }
-  const double s = stable_root(cs, delta, a_guess);
+  const double s = detail::jkr_stable_root(cs, delta, a_guess > 0.0 ? std::sqrt(a_guess) : 0.0);
   return s * s;
 }
 
 JkrPoint jkr_point(const PairMaterial& pm, const ContactScale& cs, double delta, double a_guess) {
-  JkrPoint p;
-  const double R = cs.R_star;
-  if (pm.gamma <= 0.0) {
-    if (delta > 0.0) {
-      p.a = std::sqrt(R * delta);
-      p.sqrt_a = std::sqrt(p.a);
-      p.F_ne = (4.0 / 3.0) * pm.E_star * std::sqrt(R) * delta * std::sqrt(delta);
-    }
-    return p;
-  }
-  const double s = delta <= -cs.delta_C ? cs.s_min : stable_root(cs, delta, a_guess);
-  const double s3 = s * s * s;
-  p.a = s * s;
-  p.sqrt_a = s;
-  p.F_ne = pm.E_star * s3 * (4.0 * s3 / (3.0 * R) - 2.0 * cs.c_jkr);
-  return p;
+  return detail::jkr_point_warm(pm, cs, delta, a_guess > 0.0 ? std::sqrt(a_guess) : 0.0);
 }
 
 double jkr_energy(const PairMaterial& pm, const ContactScale& cs, double delta) {

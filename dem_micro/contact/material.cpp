@@ -96,6 +96,9 @@ ContactScale make_contact_scale(const PairMaterial& pm, double R_star, double m_
     cs.c_jkr = std::sqrt(2.0 * pi * pm.gamma / pm.E_star);
     cs.s_min = std::sqrt(cs.a_min);
   }
+  cs.f_cubic = 4.0 * pm.E_star / (3.0 * R_star);
+  cs.f_adhesive = 2.0 * pm.E_star * cs.c_jkr;
+  cs.inv_roll_inertia = 1.0 / (0.4 * m_star * R_star * R_star);
   const double prefactor = 2.0 * std::sqrt(5.0 / 6.0) * pm.beta;
   cs.damp_n = prefactor * std::sqrt(2.0 * pm.E_star * m_star);
   cs.damp_t = prefactor * std::sqrt(8.0 * pm.G_star * m_star);

@@ -272,6 +272,8 @@ class World {
   void stage_integrate_second(const StepContext& ctx);
   void rebuild(StepContext& ctx);
   void wall_forces(std::size_t p, StepContext& ctx, double& max_delta);
+  // Forces evaluated outside a step (initial state, evaluate_forces) see the velocities of now.
+  void current_velocities_as_predicted();
   [[noreturn]] void throw_pair_error(std::size_t k, const StepContext& ctx) const;
 
   WorldDef def_;
@@ -295,6 +297,7 @@ class World {
   std::vector<double> r_, inv_m_, inv_i_, m_;
   std::vector<int> sp_;
   std::vector<std::uint8_t> flags_;
+  std::vector<Vec3> vp_, wp_;  // predicted v(t+dt), w(t+dt) for the dashpots (world_step.cpp)
   std::vector<Vec3> x_build_;
   std::vector<Vec3> f_ext_;  // empty unless a body force was set
 

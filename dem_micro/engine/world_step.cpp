@@ -1,13 +1,21 @@
 // SPDX-License-Identifier: MIT
 // The step of World as named stages (detect -> contact forces -> reduce -> integrate) that share
 // one StepContext (STYLE.md §7). Velocity Verlet: v(t+dt/2) = v(t) + dt/2 F(t)/m,
-// x(t+dt) = x(t) + dt v(t+dt/2), forces at t+dt (velocity-dependent terms see v(t+dt/2)),
-// v(t+dt) = v(t+dt/2) + dt/2 F(t+dt)/m; the same for omega with I = 2/5 m R^2.
+// x(t+dt) = x(t) + dt v(t+dt/2), forces at t+dt, v(t+dt) = v(t+dt/2) + dt/2 F(t+dt)/m; the same
+// for omega with I = 2/5 m R^2. The forces at t+dt need v(t+dt), which is not known yet: the
+// tangential spring advances with the drift's own velocity v(t+dt/2) (xi += v_t dt is then the
+// tangential displacement of the step), while the dashpots and the rolling direction see the
+// prediction v(t+dt/2) + dt/2 F(t)/m, written by the first half kick (vp_, wp_). Seeing
+// v(t+dt/2) instead made the dashpot act half a step late, which at 0.2 dt_R took 5-11 % off
+// e = 0.1 (BENCHMARKS.md, time step section). Sub-spheres of bodies see their body's predicted
+// motion (v + dt/2 F/M, L + dt/2 tau).
 //
 // Determinism: the serial path adds each pair's force to its two particles in ascending pair
 // order; the parallel path stores each pair's wrench and sums them per particle in that same
 // order (the list's incidence table), so both give the same bits for any thread count.
 #include "dem_micro/engine/world.hpp"
+
+#include "dem_micro/contact/contact_kernel.hpp"
 
 #include <Eigen/Geometry>
 
@@ -25,18 +33,20 @@ struct PairWrench {
   Vec3 ti = Vec3::Zero();
   Vec3 tj = Vec3::Zero();
   double delta = 0.0;
-  double a = 0.0;
 };
 
-// Scalar cross product: for 3-vectors this is shorter than Eigen's SSE shuffles.
-inline Vec3 cross3(const Vec3& a, const Vec3& b) {
-  return Vec3(a.y() * b.z() - a.z() * b.y(), a.z() * b.x() - a.x() * b.z(), a.x() * b.y() - a.y() * b.x());
-}
+// Velocities of one particle as the law needs them: half step (spring) and predicted (dashpots).
+struct Motion {
+  const Vec3& v;
+  const Vec3& w;
+  const Vec3& vp;
+  const Vec3& wp;
+};
 
 // Returns false when the pair is apart and not attached (no force, history untouched).
-[[gnu::always_inline]] inline bool pair_wrench(const Vec3& xi, const Vec3& xj, const Vec3& vi, const Vec3& vj, const Vec3& wi,
-                        const Vec3& wj, double ri, double rj, const PairMaterial& pm, const ContactScale& cs,
-                        double dt, ContactHistory& h, PairWrench& out) {
+[[gnu::always_inline]] inline bool pair_wrench(const Vec3& xi, const Vec3& xj, const Motion& mi, const Motion& mj,
+                                               double ri, double rj, const PairMaterial& pm, const ContactScale& cs,
+                                               double dt, ContactHistory& h, PairWrench& out) {
   const Vec3 d = xj - xi;
   const double d2 = d.squaredNorm();
   const double rs = ri + rj;
@@ -46,22 +56,18 @@ inline Vec3 cross3(const Vec3& a, const Vec3& b) {
   const double delta = rs - dist;
   const double li = ri - 0.5 * delta;
   const double lj = rj - 0.5 * delta;
-  ContactKinematics k;
-  k.delta = delta;
-  k.n = n;
   // v_rel = (v_j + w_j x r_j) - (v_i + w_i x r_i) with r_i = l_i n, r_j = -l_j n.
-  k.v_rel = (vj - vi) - cross3(lj * wj + li * wi, n);
-  k.omega_rel = wi - wj;
-  const ContactResult res = evaluate_contact(pm, cs, k, dt, h);
+  const PairMotion kin{.dv = mj.v - mi.v, .wsum = lj * mj.w + li * mi.w, .w_rel = mi.w - mj.w};
+  const PairMotion damp{.dv = mj.vp - mi.vp, .wsum = lj * mj.wp + li * mi.wp, .w_rel = mi.wp - mj.wp};
+  const ContactResult res = contact_step(pm, cs, delta, n, kin, damp, dt, h);
   out.delta = delta;
-  out.a = res.a;
   if (!res.active) {
     out.f.setZero();
     out.ti.setZero();
     out.tj.setZero();
     return true;
   }
-  const Vec3 nxf = cross3(n, res.force_on_i);
+  const Vec3 nxf = detail::cross3(n, res.force_on_i);
   out.f = res.force_on_i;
   out.ti = li * nxf + res.rolling_torque_on_i;
   out.tj = lj * nxf - res.rolling_torque_on_i;
@@ -185,6 +191,9 @@ void World::stage_contact_forces(StepContext& ctx) {
       const Vec3 xi = x_[i];
       const Vec3 vi = v_[i];
       const Vec3 wi = w_[i];
+      const Vec3 vpi = vp_[i];
+      const Vec3 wpi = wp_[i];
+      const Motion mi{vi, wi, vpi, wpi};
       const double ri = r_[i];
       Vec3 fi = f_[i];
       Vec3 ti = t_[i];
@@ -193,7 +202,8 @@ void World::stage_contact_forces(StepContext& ctx) {
         const std::size_t j = u(list_.partner[k]);
         const PairModel& mod = models_[u(pair_model_[k])];
         PairWrench pw;
-        if (!pair_wrench(xi, x_[j], vi, v_[j], wi, w_[j], ri, r_[j], mod.pm, mod.cs, dt, list_.history[k], pw)) {
+        if (!pair_wrench(xi, x_[j], mi, Motion{v_[j], w_[j], vp_[j], wp_[j]}, ri, r_[j], mod.pm, mod.cs, dt,
+                         list_.history[k], pw)) {
           pair_f_[k].setZero();
           continue;
         }
@@ -220,7 +230,8 @@ void World::stage_contact_forces(StepContext& ctx) {
     const std::size_t j = u(list_.partner[k]);
     const PairModel& mod = models_[u(pair_model_[k])];
     PairWrench pw;
-    if (!pair_wrench(x_[i], x_[j], v_[i], v_[j], w_[i], w_[j], r_[i], r_[j], mod.pm, mod.cs, dt, list_.history[k], pw)) {
+    if (!pair_wrench(x_[i], x_[j], Motion{v_[i], w_[i], vp_[i], wp_[i]}, Motion{v_[j], w_[j], vp_[j], wp_[j]}, r_[i],
+                     r_[j], mod.pm, mod.cs, dt, list_.history[k], pw)) {
       pair_f_[k].setZero();
       pair_ti_[k].setZero();
       pair_tj_[k].setZero();
@@ -247,12 +258,11 @@ void World::wall_forces(std::size_t p, StepContext& ctx, double& max_delta) {
     const PairModel& mod = wall_model(wi, p);
     const double li = r_[p] - 0.5 * g.delta;
     const Vec3 contact_point = x_[p] + li * g.n;
-    ContactKinematics k;
-    k.delta = g.delta;
-    k.n = g.n;
-    k.v_rel = ws.surface_velocity(contact_point) - (v_[p] + li * w_[p].cross(g.n));
-    k.omega_rel = w_[p] - ws.omega;
-    const ContactResult res = evaluate_contact(mod.pm, mod.cs, k, ctx.dt, h);
+    // v_rel = v_surface - (v_p + w_p x l_i n): the PairMotion form with wsum = l_i w_p.
+    const Vec3 v_wall = ws.surface_velocity(contact_point);
+    const PairMotion kin{.dv = v_wall - v_[p], .wsum = li * w_[p], .w_rel = w_[p] - ws.omega};
+    const PairMotion damp{.dv = v_wall - vp_[p], .wsum = li * wp_[p], .w_rel = wp_[p] - ws.omega};
+    const ContactResult res = contact_step(mod.pm, mod.cs, g.delta, g.n, kin, damp, ctx.dt, h);
     wall_delta_[wi][p] = g.delta;
     if (!res.active) {
       wall_f_[wi][p].setZero();
@@ -333,10 +343,19 @@ void World::stage_integrate_first(StepContext& ctx) {
   const std::size_t n = x_.size();
   double max_d2 = 0.0;
   double sum_d2 = 0.0;
+  if (vp_.size() != n) {
+    vp_.resize(n);
+    wp_.resize(n);
+  }
   auto body = [&](std::size_t p, double& m, double& sum) {
     if (flags_[p] & kMember) return;  // moved with its body below
-    v_[p] += (h * inv_m_[p]) * f_[p];
-    w_[p] += (h * inv_i_[p]) * t_[p];
+    const Vec3 dv = (h * inv_m_[p]) * f_[p];
+    const Vec3 dw = (h * inv_i_[p]) * t_[p];
+    v_[p] += dv;
+    w_[p] += dw;
+    // Predicted v(t+dt) = v(t+dt/2) + dt/2 F(t)/m for the dashpots (file comment).
+    vp_[p] = v_[p] + dv;
+    wp_[p] = w_[p] + dw;
     x_[p] += dt * v_[p];
     const double d2 = (x_[p] - x_build_[p]).squaredNorm();
     m = d2 > m ? d2 : m;
@@ -348,7 +367,30 @@ void World::stage_integrate_first(StepContext& ctx) {
   } else {
     for (std::size_t p = 0; p < n; ++p) body(p, max_d2, sum_d2);
   }
-  if (!bodies_.empty()) integrate_bodies_first(ctx, max_d2, sum_d2);
+  if (!bodies_.empty()) {
+    integrate_bodies_first(ctx, max_d2, sum_d2);
+    // Sub-spheres: the motion of their body's predicted state (v + dt/2 F/M, L + dt/2 tau at the
+    // new pose), the same prediction as for a sphere.
+    for (const Body& b : bodies_) {
+      RigidBodyState pred = b.state;
+      if (!b.frozen && !b.removed) {
+        pred.velocity += (h / pred.mass) * b.wrench.force;
+        pred.angular_momentum += h * b.wrench.torque;
+      }
+      const Eigen::Matrix3d R = rotation_matrix(pred);
+      const Vec3 w = angular_velocity(pred);
+      for (int k = 0; k < b.count; ++k) {
+        const std::size_t q = u(b.first + k);
+        if (b.frozen || b.removed) {
+          vp_[q] = v_[q];
+          wp_[q] = w_[q];
+          continue;
+        }
+        vp_[q] = pred.velocity + w.cross(R * b.offsets[u(k)]);
+        wp_[q] = w;
+      }
+    }
+  }
   ctx.max_displacement2 = max_d2;
   ctx.displacement2_sum = sum_d2;
 }
@@ -381,10 +423,16 @@ void World::stage_integrate_second(const StepContext& ctx) {
   if (!bodies_.empty()) integrate_bodies_second(ctx);
 }
 
+void World::current_velocities_as_predicted() {
+  vp_ = v_;
+  wp_ = w_;
+}
+
 void World::step() { run(1); }
 
 void World::evaluate_forces() {
   StepContext ctx = make_context();
+  current_velocities_as_predicted();
   stage_detect(ctx);
   stage_contact_forces(ctx);
   stage_reduce(ctx);
@@ -398,7 +446,8 @@ void World::run(std::int64_t n_steps) {
   for (std::int64_t s = 0; s < n_steps; ++s) {
     StepContext ctx = make_context();
     if (!forces_valid_) {
-      // Forces at the current time, before the first half kick.
+      // Forces at the current time, before the first half kick: the velocities are those of now.
+      current_velocities_as_predicted();
       stage_detect(ctx);
       stage_contact_forces(ctx);
       stage_reduce(ctx);
