@@ -30,8 +30,8 @@ namespace admix::dem {
 
 ContactResult evaluate_contact(const PairMaterial& pm, const ContactScale& cs,
                                const ContactKinematics& k, double dt, ContactHistory& history) {
-  const PairMotion motion{.dv = k.v_rel, .wsum = Vec3::Zero(), .w_rel = k.omega_rel};
-  return contact_step(pm, cs, k.delta, k.n, motion, motion, dt, history);
+  const PairMotion motion{.dv = v3(k.v_rel), .wsum = V3{}, .w_rel = v3(k.omega_rel)};
+  return contact_step(pm, cs, k.delta, v3(k.n), motion, motion, dt, history);
 }
 
 }  // namespace admix::dem

@@ -307,6 +307,10 @@ class World {
   std::vector<int> pair_model_;
   std::vector<Vec3> pair_f_, pair_ti_, pair_tj_;
   std::vector<double> pair_delta_;
+  // Between the two stages of the pair loop (world_step.cpp): state, normal, elastic force.
+  std::vector<std::uint8_t> pair_state_;
+  std::vector<Vec3> pair_n_;
+  std::vector<double> pair_fne_;
   // Per wall and particle (dense: walls are few).
   std::vector<std::vector<ContactHistory>> wall_hist_;
   std::vector<std::vector<Vec3>> wall_f_;

@@ -29,54 +29,74 @@ namespace {
 // One pair's wrench. Contact point c = x_i + (R_i - delta/2) n, lever arms r_i = (R_i - delta/2) n
 // and r_j = -(R_j - delta/2) n, so x_i + r_i = x_j + r_j and angular momentum is conserved.
 struct PairWrench {
-  Vec3 f = Vec3::Zero();
-  Vec3 ti = Vec3::Zero();
-  Vec3 tj = Vec3::Zero();
+  V3 f;
+  V3 ti;
+  V3 tj;
   double delta = 0.0;
 };
 
 // Velocities of one particle as the law needs them: half step (spring) and predicted (dashpots).
 struct Motion {
-  const Vec3& v;
-  const Vec3& w;
-  const Vec3& vp;
-  const Vec3& wp;
+  V3 v;
+  V3 w;
+  V3 vp;
+  V3 wp;
 };
 
-// Returns false when the pair is apart and not attached (no force, history untouched).
-[[gnu::always_inline]] inline bool pair_wrench(const Vec3& xi, const Vec3& xj, const Motion& mi, const Motion& mj,
-                                               double ri, double rj, const PairMaterial& pm, const ContactScale& cs,
-                                               double dt, ContactHistory& h, PairWrench& out) {
-  const Vec3 d = xj - xi;
-  const double d2 = d.squaredNorm();
+// Pair states after the first stage of the pair loop (pair_state_).
+enum : std::uint8_t { kApart = 0, kInactive = 1, kActive = 2 };
+
+// First stage of one pair: geometry and the JKR solve. Apart and not attached: kApart (history
+// untouched); NaN fails the apart test and is evaluated (and caught by the overlap check).
+[[gnu::always_inline]] inline std::uint8_t pair_normal(const Vec3& xi, const Vec3& xj, double ri, double rj,
+                                                       const PairMaterial& pm, const ContactScale& cs,
+                                                       ContactHistory& h, Vec3& n, double& delta, double& F_ne) {
+  const V3 d = v3(xj) - v3(xi);
+  const double d2 = dot(d, d);
   const double rs = ri + rj;
-  if (d2 >= rs * rs && !h.touching) return false;  // NaN fails this test and is evaluated (and caught)
+  if (d2 >= rs * rs && !h.touching) return kApart;
   const double dist = std::sqrt(d2);
-  const Vec3 n = d * (1.0 / dist);
-  const double delta = rs - dist;
+  const double inv = 1.0 / dist;
+  n = Vec3(d.x * inv, d.y * inv, d.z * inv);
+  delta = rs - dist;
+  return contact_normal(pm, cs, delta, h, F_ne) ? kActive : kInactive;
+}
+
+// Second stage of an active pair: the rest of the law and the pair's wrench.
+[[gnu::always_inline]] inline void pair_finish(const V3& n, double delta, double F_ne, const Motion& mi,
+                                               const Motion& mj, double ri, double rj, const PairMaterial& pm,
+                                               const ContactScale& cs, double dt, ContactHistory& h,
+                                               PairWrench& out) {
   const double li = ri - 0.5 * delta;
   const double lj = rj - 0.5 * delta;
   // v_rel = (v_j + w_j x r_j) - (v_i + w_i x r_i) with r_i = l_i n, r_j = -l_j n.
   const PairMotion kin{.dv = mj.v - mi.v, .wsum = lj * mj.w + li * mi.w, .w_rel = mi.w - mj.w};
   const PairMotion damp{.dv = mj.vp - mi.vp, .wsum = lj * mj.wp + li * mi.wp, .w_rel = mi.wp - mj.wp};
-  const ContactResult res = contact_step(pm, cs, delta, n, kin, damp, dt, h);
+  const PairLaw law = contact_finish(pm, cs, n, F_ne, kin, damp, dt, h);
+  const V3 nxf = cross(n, law.force_on_i);
   out.delta = delta;
-  if (!res.active) {
-    out.f.setZero();
-    out.ti.setZero();
-    out.tj.setZero();
-    return true;
-  }
-  const Vec3 nxf = detail::cross3(n, res.force_on_i);
-  out.f = res.force_on_i;
-  out.ti = li * nxf + res.rolling_torque_on_i;
-  out.tj = lj * nxf - res.rolling_torque_on_i;
-  return true;
+  out.f = law.force_on_i;
+  out.ti = li * nxf + law.rolling_torque_on_i;
+  out.tj = lj * nxf - law.rolling_torque_on_i;
+}
+
+[[gnu::always_inline]] inline Motion motion_of(const Vec3& v, const Vec3& w, const Vec3& vp, const Vec3& wp) {
+  return Motion{v3(v), v3(w), v3(vp), v3(wp)};
+}
+[[gnu::always_inline]] inline void add_to(Vec3& a, const V3& b) {
+  a.x() += b.x;
+  a.y() += b.y;
+  a.z() += b.z;
+}
+[[gnu::always_inline]] inline void sub_from(Vec3& a, const V3& b) {
+  a.x() -= b.x;
+  a.y() -= b.y;
+  a.z() -= b.z;
 }
 
 // The force is checked here (naming the contact); a non-finite torque can only come from a
 // non-finite spin, which the velocity check of the second half kick reports by particle.
-inline bool wrench_finite(const PairWrench& w) { return std::isfinite(w.f.x() + w.f.y() + w.f.z()); }
+inline bool wrench_finite(const PairWrench& w) { return std::isfinite(w.f.x + w.f.y + w.f.z); }
 
 }  // namespace
 
@@ -176,73 +196,100 @@ void World::stage_contact_forces(StepContext& ctx) {
   const std::size_t np = list_.size();
   const double dt = ctx.dt;
   const double frac = def_.options.max_overlap_fraction;
+  if (pair_state_.size() != np) {
+    pair_state_.resize(np);
+    pair_n_.resize(np);
+    pair_fne_.resize(np);
+    pair_delta_.resize(np);
+  }
+  // Stage 1 over all pairs: geometry and the JKR solve. Its loop body is short, so the divisions
+  // of several pairs are in flight at once; in one loop with the rest of the law they were
+  // serialised behind it (contact_kernel.hpp).
+  auto normal = [&](std::size_t k) __attribute__((always_inline)) {
+    const std::size_t i = u(list_.owner[k]);
+    const std::size_t j = u(list_.partner[k]);
+    const PairModel& mod = models_[u(pair_model_[k])];
+    pair_state_[k] = pair_normal(x_[i], x_[j], r_[i], r_[j], mod.pm, mod.cs, list_.history[k], pair_n_[k],
+                                 pair_delta_[k], pair_fne_[k]);
+  };
   if (!ctx.parallel) {
+    for (std::size_t k = 0; k < np; ++k) normal(k);
     for (std::size_t p = 0; p < x_.size(); ++p) {
       f_[p].setZero();
       t_[p].setZero();
     }
     double max_delta = 0.0;
-    // Owner by owner, its state in registers; the sum order per particle is still ascending k.
+    // Stage 2 owner by owner, its state in registers; the sum order per particle is still
+    // ascending k.
     const std::size_t n = x_.size();
     for (std::size_t i = 0; i < n; ++i) {
       const int kb = list_.offsets[i];
       const int ke = list_.offsets[i + 1];
       if (kb == ke) continue;
-      const Vec3 xi = x_[i];
-      const Vec3 vi = v_[i];
-      const Vec3 wi = w_[i];
-      const Vec3 vpi = vp_[i];
-      const Vec3 wpi = wp_[i];
-      const Motion mi{vi, wi, vpi, wpi};
+      const Motion mi = motion_of(v_[i], w_[i], vp_[i], wp_[i]);
       const double ri = r_[i];
-      Vec3 fi = f_[i];
-      Vec3 ti = t_[i];
+      // Continue the sums of f_[i], t_[i] (pairs of earlier owners): ascending k per particle.
+      V3 fi = v3(f_[i]);
+      V3 ti = v3(t_[i]);
       for (int kk = kb; kk < ke; ++kk) {
         const auto k = static_cast<std::size_t>(kk);
-        const std::size_t j = u(list_.partner[k]);
-        const PairModel& mod = models_[u(pair_model_[k])];
-        PairWrench pw;
-        if (!pair_wrench(xi, x_[j], mi, Motion{v_[j], w_[j], vp_[j], wp_[j]}, ri, r_[j], mod.pm, mod.cs, dt,
-                         list_.history[k], pw)) {
+        const std::uint8_t state = pair_state_[k];
+        if (state == kApart) {
           pair_f_[k].setZero();
           continue;
         }
-        pair_delta_[k] = pw.delta;
-        pair_f_[k] = pw.f;
+        const std::size_t j = u(list_.partner[k]);
+        const PairModel& mod = models_[u(pair_model_[k])];
+        PairWrench pw;
+        pw.delta = pair_delta_[k];
+        if (state == kActive) {
+          pair_finish(v3(pair_n_[k]), pw.delta, pair_fne_[k], mi, motion_of(v_[j], w_[j], vp_[j], wp_[j]), ri, r_[j],
+                      mod.pm, mod.cs, dt, list_.history[k], pw);
+        }
+        pair_f_[k] = to_vec3(pw.f);
         if (!(pw.delta <= frac * mod.cs.R_star) || !wrench_finite(pw)) throw_pair_error(k, ctx);
         if (pw.delta > max_delta) max_delta = pw.delta;
-        fi += pw.f;
-        ti += pw.ti;
-        f_[j] -= pw.f;
-        t_[j] += pw.tj;
+        fi = fi + pw.f;
+        ti = ti + pw.ti;
+        sub_from(f_[j], pw.f);
+        add_to(t_[j], pw.tj);
       }
-      f_[i] = fi;
-      t_[i] = ti;
+      f_[i] = to_vec3(fi);
+      t_[i] = to_vec3(ti);
     }
     ctx.max_overlap = max_delta;
     return;
   }
   double max_delta = 0.0;
   std::size_t bad = np;
-#pragma omp parallel for schedule(static) num_threads(ctx.threads) reduction(max : max_delta) reduction(min : bad)
-  for (std::size_t k = 0; k < np; ++k) {
-    const std::size_t i = u(list_.owner[k]);
-    const std::size_t j = u(list_.partner[k]);
-    const PairModel& mod = models_[u(pair_model_[k])];
-    PairWrench pw;
-    if (!pair_wrench(x_[i], x_[j], Motion{v_[i], w_[i], vp_[i], wp_[i]}, Motion{v_[j], w_[j], vp_[j], wp_[j]}, r_[i],
-                     r_[j], mod.pm, mod.cs, dt, list_.history[k], pw)) {
-      pair_f_[k].setZero();
-      pair_ti_[k].setZero();
-      pair_tj_[k].setZero();
-      continue;
+#pragma omp parallel num_threads(ctx.threads)
+  {
+#pragma omp for schedule(static)
+    for (std::size_t k = 0; k < np; ++k) normal(k);
+#pragma omp for schedule(static) reduction(max : max_delta) reduction(min : bad)
+    for (std::size_t k = 0; k < np; ++k) {
+      const std::uint8_t state = pair_state_[k];
+      if (state == kApart) {
+        pair_f_[k].setZero();
+        pair_ti_[k].setZero();
+        pair_tj_[k].setZero();
+        continue;
+      }
+      const std::size_t i = u(list_.owner[k]);
+      const std::size_t j = u(list_.partner[k]);
+      const PairModel& mod = models_[u(pair_model_[k])];
+      PairWrench pw;
+      pw.delta = pair_delta_[k];
+      if (state == kActive) {
+        pair_finish(v3(pair_n_[k]), pw.delta, pair_fne_[k], motion_of(v_[i], w_[i], vp_[i], wp_[i]),
+                    motion_of(v_[j], w_[j], vp_[j], wp_[j]), r_[i], r_[j], mod.pm, mod.cs, dt, list_.history[k], pw);
+      }
+      pair_f_[k] = to_vec3(pw.f);
+      pair_ti_[k] = to_vec3(pw.ti);
+      pair_tj_[k] = to_vec3(pw.tj);
+      if (!(pw.delta <= frac * mod.cs.R_star) || !wrench_finite(pw)) bad = std::min(bad, k);
+      if (pw.delta > max_delta) max_delta = pw.delta;
     }
-    pair_delta_[k] = pw.delta;
-    pair_f_[k] = pw.f;
-    pair_ti_[k] = pw.ti;
-    pair_tj_[k] = pw.tj;
-    if (!(pw.delta <= frac * mod.cs.R_star) || !wrench_finite(pw)) bad = std::min(bad, k);
-    if (pw.delta > max_delta) max_delta = pw.delta;
   }
   if (bad < np) throw_pair_error(bad, ctx);
   ctx.max_overlap = max_delta;
@@ -260,9 +307,9 @@ void World::wall_forces(std::size_t p, StepContext& ctx, double& max_delta) {
     const Vec3 contact_point = x_[p] + li * g.n;
     // v_rel = v_surface - (v_p + w_p x l_i n): the PairMotion form with wsum = l_i w_p.
     const Vec3 v_wall = ws.surface_velocity(contact_point);
-    const PairMotion kin{.dv = v_wall - v_[p], .wsum = li * w_[p], .w_rel = w_[p] - ws.omega};
-    const PairMotion damp{.dv = v_wall - vp_[p], .wsum = li * wp_[p], .w_rel = wp_[p] - ws.omega};
-    const ContactResult res = contact_step(mod.pm, mod.cs, g.delta, g.n, kin, damp, ctx.dt, h);
+    const PairMotion kin{.dv = v3(v_wall - v_[p]), .wsum = v3(li * w_[p]), .w_rel = v3(w_[p] - ws.omega)};
+    const PairMotion damp{.dv = v3(v_wall - vp_[p]), .wsum = v3(li * wp_[p]), .w_rel = v3(wp_[p] - ws.omega)};
+    const ContactResult res = contact_step(mod.pm, mod.cs, g.delta, v3(g.n), kin, damp, ctx.dt, h);
     wall_delta_[wi][p] = g.delta;
     if (!res.active) {
       wall_f_[wi][p].setZero();
