@@ -63,13 +63,12 @@ double jkr_stable_root_closed(const ContactScale& cs, double delta);
 
 // The stable root from a warm start s_guess = sqrt(a) of the last step (<= 0: none).
 // Halley's iteration on the convex quartic f(s) = s^4 - cR s - R delta (f' = 4 s^3 - cR,
-// f'' = 12 s^2): one division per step, cubic convergence, so from the last step's root (relative
-// change ~1e-3 per step in a slowly loaded contact) the second step already lands at round-off.
-// A step of relative size <= 1e-5 leaves an error of order (1e-5)^3 away from the fold, which is
-// where it stops. Beyond the fold (f' <= 0), or no
-// convergence in a few steps: the closed form, so the work per call is bounded.
-// (Near the fold the error constant grows like (f''/f')^2: at a = 1.01 a_min a last step of
-// 1e-5 still leaves ~1e-11, inside the curve tests' 1e-10.)
+// f'' = 12 s^2): one division per step, cubic convergence. A step of relative size <= 1e-5
+// leaves an error of order (1e-5)^3 away from the fold, which is where it stops; from the last
+// step's root most contacts stop after the first step (1.28 steps per call on the 480-fine
+// impact). Beyond the fold (f' <= 0), or no convergence in a few steps: the closed form, so the
+// work per call is bounded. (Near the fold the error constant grows like (f''/f')^2: at
+// a = 1.01 a_min a last step of 1e-5 still leaves ~1e-11, inside the curve tests' 1e-10.)
 [[gnu::always_inline]] inline double jkr_stable_root(const ContactScale& cs, double delta, double s_guess) {
   constexpr int kMaxSteps = 6;
   constexpr double kTol = 1e-5;

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // A two-body head-on collision integrated in the relative coordinate, for the contact-law tests:
 // it checks the law independently of the engine. Velocity Verlet on r = |x_j - x_i| with
-// d^2 r / dt^2 = F_on_j . n / m*; the law sees the half-step velocity (as an engine does).
+// d^2 r / dt^2 = F_on_j . n / m*; the law sees the half-step velocity (the World gives its
+// dashpots the predicted v(t+dt) instead, world_step.cpp).
 #pragma once
 
 #include "dem_micro/contact/contact_law.hpp"
