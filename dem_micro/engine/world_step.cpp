@@ -8,7 +8,8 @@
 // prediction v(t+dt/2) + dt/2 F(t)/m, written by the first half kick (vp_, wp_). Seeing
 // v(t+dt/2) instead made the dashpot act half a step late, which at 0.2 dt_R took 5-11 % off
 // e = 0.1 (BENCHMARKS.md, time step section). Sub-spheres of bodies see their body's predicted
-// motion (v + dt/2 F/M, L + dt/2 tau).
+// motion (v + dt/2 F/M, L + dt/2 tau). A velocity set from outside between two steps (a driver
+// that prescribes the motion) is taken as the velocity of the step: its dashpots see v(t+dt/2).
 //
 // Determinism: the serial path adds each pair's force to its two particles in ascending pair
 // order; the parallel path stores each pair's wrench and sums them per particle in that same
@@ -398,11 +399,16 @@ void World::stage_integrate_first(StepContext& ctx) {
     if (flags_[p] & kMember) return;  // moved with its body below
     const Vec3 dv = (h * inv_m_[p]) * f_[p];
     const Vec3 dw = (h * inv_i_[p]) * t_[p];
+    // vp_, wp_ hold the velocities the last step ended with: a velocity that differs was set
+    // from outside (a driver prescribing the motion, as the quasi-static collide does each step).
+    const bool free_v = v_[p] == vp_[p];
+    const bool free_w = w_[p] == wp_[p];
     v_[p] += dv;
     w_[p] += dw;
-    // Predicted v(t+dt) = v(t+dt/2) + dt/2 F(t)/m for the dashpots (file comment).
-    vp_[p] = v_[p] + dv;
-    wp_[p] = w_[p] + dw;
+    // Predicted v(t+dt) = v(t+dt/2) + dt/2 F(t)/m for the dashpots (file comment); a prescribed
+    // velocity is the velocity of the whole step, so the dashpots see the drift's v(t+dt/2).
+    vp_[p] = free_v ? Vec3(v_[p] + dv) : v_[p];
+    wp_[p] = free_w ? Vec3(w_[p] + dw) : w_[p];
     x_[p] += dt * v_[p];
     const double d2 = (x_[p] - x_build_[p]).squaredNorm();
     m = d2 > m ? d2 : m;
@@ -451,6 +457,8 @@ void World::stage_integrate_second(const StepContext& ctx) {
   auto body = [&](std::size_t p) {
     v_[p] += (h * inv_m_[p]) * f_[p];
     w_[p] += (h * inv_i_[p]) * t_[p];
+    vp_[p] = v_[p];  // the step's end velocity, to tell a velocity set before the next step
+    wp_[p] = w_[p];
     return v_[p].sum() + w_[p].sum();
   };
   if (ctx.parallel) {
