@@ -275,6 +275,8 @@ class World {
   void stage_integrate_second(const StepContext& ctx);
   void rebuild(StepContext& ctx);
   void wall_forces(std::size_t p, StepContext& ctx, double& max_delta);
+  // Forces evaluated outside a step (initial state, evaluate_forces) see the velocities of now.
+  void current_velocities_as_predicted();
   [[noreturn]] void throw_pair_error(std::size_t k, const StepContext& ctx) const;
 
   WorldDef def_;
@@ -298,6 +300,7 @@ class World {
   std::vector<double> r_, inv_m_, inv_i_, m_;
   std::vector<int> sp_;
   std::vector<std::uint8_t> flags_;
+  std::vector<Vec3> vp_, wp_;  // predicted v(t+dt), w(t+dt) for the dashpots (world_step.cpp)
   std::vector<Vec3> x_build_;
   std::vector<Vec3> f_ext_;  // empty unless a body force was set
 
@@ -307,6 +310,10 @@ class World {
   std::vector<int> pair_model_;
   std::vector<Vec3> pair_f_, pair_ti_, pair_tj_;
   std::vector<double> pair_delta_;
+  // Between the two stages of the pair loop (world_step.cpp): state, normal, elastic force.
+  std::vector<std::uint8_t> pair_state_;
+  std::vector<Vec3> pair_n_;
+  std::vector<double> pair_fne_;
   // Per wall and particle (dense: walls are few).
   std::vector<std::vector<ContactHistory>> wall_hist_;
   std::vector<std::vector<Vec3>> wall_f_;

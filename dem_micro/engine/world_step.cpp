@@ -1,13 +1,22 @@
 // SPDX-License-Identifier: MIT
 // The step of World as named stages (detect -> contact forces -> reduce -> integrate) that share
 // one StepContext (STYLE.md §7). Velocity Verlet: v(t+dt/2) = v(t) + dt/2 F(t)/m,
-// x(t+dt) = x(t) + dt v(t+dt/2), forces at t+dt (velocity-dependent terms see v(t+dt/2)),
-// v(t+dt) = v(t+dt/2) + dt/2 F(t+dt)/m; the same for omega with I = 2/5 m R^2.
+// x(t+dt) = x(t) + dt v(t+dt/2), forces at t+dt, v(t+dt) = v(t+dt/2) + dt/2 F(t+dt)/m; the same
+// for omega with I = 2/5 m R^2. The forces at t+dt need v(t+dt), which is not known yet: the
+// tangential spring advances with the drift's own velocity v(t+dt/2) (xi += v_t dt is then the
+// tangential displacement of the step), while the dashpots and the rolling direction see the
+// prediction v(t+dt/2) + dt/2 F(t)/m, written by the first half kick (vp_, wp_). Seeing
+// v(t+dt/2) instead made the dashpot act half a step late, which at 0.2 dt_R took 5-11 % off
+// e = 0.1 (BENCHMARKS.md, time step section). Sub-spheres of bodies see their body's predicted
+// motion (v + dt/2 F/M, L + dt/2 tau). A velocity set from outside between two steps (a driver
+// that prescribes the motion) is taken as the velocity of the step: its dashpots see v(t+dt/2).
 //
 // Determinism: the serial path adds each pair's force to its two particles in ascending pair
 // order; the parallel path stores each pair's wrench and sums them per particle in that same
 // order (the list's incidence table), so both give the same bits for any thread count.
 #include "dem_micro/engine/world.hpp"
+
+#include "dem_micro/contact/contact_kernel.hpp"
 
 #include <Eigen/Geometry>
 
@@ -21,56 +30,74 @@ namespace {
 // One pair's wrench. Contact point c = x_i + (R_i - delta/2) n, lever arms r_i = (R_i - delta/2) n
 // and r_j = -(R_j - delta/2) n, so x_i + r_i = x_j + r_j and angular momentum is conserved.
 struct PairWrench {
-  Vec3 f = Vec3::Zero();
-  Vec3 ti = Vec3::Zero();
-  Vec3 tj = Vec3::Zero();
+  V3 f;
+  V3 ti;
+  V3 tj;
   double delta = 0.0;
-  double a = 0.0;
 };
 
-// Scalar cross product: for 3-vectors this is shorter than Eigen's SSE shuffles.
-inline Vec3 cross3(const Vec3& a, const Vec3& b) {
-  return Vec3(a.y() * b.z() - a.z() * b.y(), a.z() * b.x() - a.x() * b.z(), a.x() * b.y() - a.y() * b.x());
+// Velocities of one particle as the law needs them: half step (spring) and predicted (dashpots).
+struct Motion {
+  V3 v;
+  V3 w;
+  V3 vp;
+  V3 wp;
+};
+
+// Pair states after the first stage of the pair loop (pair_state_).
+enum : std::uint8_t { kApart = 0, kInactive = 1, kActive = 2 };
+
+// First stage of one pair: geometry and the JKR solve. Apart and not attached: kApart (history
+// untouched); NaN fails the apart test and is evaluated (and caught by the overlap check).
+[[gnu::always_inline]] inline std::uint8_t pair_normal(const Vec3& xi, const Vec3& xj, double ri, double rj,
+                                                       const PairMaterial& pm, const ContactScale& cs,
+                                                       ContactHistory& h, Vec3& n, double& delta, double& F_ne) {
+  const V3 d = v3(xj) - v3(xi);
+  const double d2 = dot(d, d);
+  const double rs = ri + rj;
+  if (d2 >= rs * rs && !h.touching) return kApart;
+  const double dist = std::sqrt(d2);
+  const double inv = 1.0 / dist;
+  n = Vec3(d.x * inv, d.y * inv, d.z * inv);
+  delta = rs - dist;
+  return contact_normal(pm, cs, delta, h, F_ne) ? kActive : kInactive;
 }
 
-// Returns false when the pair is apart and not attached (no force, history untouched).
-[[gnu::always_inline]] inline bool pair_wrench(const Vec3& xi, const Vec3& xj, const Vec3& vi, const Vec3& vj, const Vec3& wi,
-                        const Vec3& wj, double ri, double rj, const PairMaterial& pm, const ContactScale& cs,
-                        double dt, ContactHistory& h, PairWrench& out) {
-  const Vec3 d = xj - xi;
-  const double d2 = d.squaredNorm();
-  const double rs = ri + rj;
-  if (d2 >= rs * rs && !h.touching) return false;  // NaN fails this test and is evaluated (and caught)
-  const double dist = std::sqrt(d2);
-  const Vec3 n = d * (1.0 / dist);
-  const double delta = rs - dist;
+// Second stage of an active pair: the rest of the law and the pair's wrench.
+[[gnu::always_inline]] inline void pair_finish(const V3& n, double delta, double F_ne, const Motion& mi,
+                                               const Motion& mj, double ri, double rj, const PairMaterial& pm,
+                                               const ContactScale& cs, double dt, ContactHistory& h,
+                                               PairWrench& out) {
   const double li = ri - 0.5 * delta;
   const double lj = rj - 0.5 * delta;
-  ContactKinematics k;
-  k.delta = delta;
-  k.n = n;
   // v_rel = (v_j + w_j x r_j) - (v_i + w_i x r_i) with r_i = l_i n, r_j = -l_j n.
-  k.v_rel = (vj - vi) - cross3(lj * wj + li * wi, n);
-  k.omega_rel = wi - wj;
-  const ContactResult res = evaluate_contact(pm, cs, k, dt, h);
+  const PairMotion kin{.dv = mj.v - mi.v, .wsum = lj * mj.w + li * mi.w, .w_rel = mi.w - mj.w};
+  const PairMotion damp{.dv = mj.vp - mi.vp, .wsum = lj * mj.wp + li * mi.wp, .w_rel = mi.wp - mj.wp};
+  const PairLaw law = contact_finish(pm, cs, n, F_ne, kin, damp, dt, h);
+  const V3 nxf = cross(n, law.force_on_i);
   out.delta = delta;
-  out.a = res.a;
-  if (!res.active) {
-    out.f.setZero();
-    out.ti.setZero();
-    out.tj.setZero();
-    return true;
-  }
-  const Vec3 nxf = cross3(n, res.force_on_i);
-  out.f = res.force_on_i;
-  out.ti = li * nxf + res.rolling_torque_on_i;
-  out.tj = lj * nxf - res.rolling_torque_on_i;
-  return true;
+  out.f = law.force_on_i;
+  out.ti = li * nxf + law.rolling_torque_on_i;
+  out.tj = lj * nxf - law.rolling_torque_on_i;
+}
+
+[[gnu::always_inline]] inline Motion motion_of(const Vec3& v, const Vec3& w, const Vec3& vp, const Vec3& wp) {
+  return Motion{v3(v), v3(w), v3(vp), v3(wp)};
+}
+[[gnu::always_inline]] inline void add_to(Vec3& a, const V3& b) {
+  a.x() += b.x;
+  a.y() += b.y;
+  a.z() += b.z;
+}
+[[gnu::always_inline]] inline void sub_from(Vec3& a, const V3& b) {
+  a.x() -= b.x;
+  a.y() -= b.y;
+  a.z() -= b.z;
 }
 
 // The force is checked here (naming the contact); a non-finite torque can only come from a
 // non-finite spin, which the velocity check of the second half kick reports by particle.
-inline bool wrench_finite(const PairWrench& w) { return std::isfinite(w.f.x() + w.f.y() + w.f.z()); }
+inline bool wrench_finite(const PairWrench& w) { return std::isfinite(w.f.x + w.f.y + w.f.z); }
 
 }  // namespace
 
@@ -170,68 +197,100 @@ void World::stage_contact_forces(StepContext& ctx) {
   const std::size_t np = list_.size();
   const double dt = ctx.dt;
   const double frac = def_.options.max_overlap_fraction;
+  if (pair_state_.size() != np) {
+    pair_state_.resize(np);
+    pair_n_.resize(np);
+    pair_fne_.resize(np);
+    pair_delta_.resize(np);
+  }
+  // Stage 1 over all pairs: geometry and the JKR solve. Its loop body is short, so the divisions
+  // of several pairs are in flight at once; in one loop with the rest of the law they were
+  // serialised behind it (contact_kernel.hpp).
+  auto normal = [&](std::size_t k) __attribute__((always_inline)) {
+    const std::size_t i = u(list_.owner[k]);
+    const std::size_t j = u(list_.partner[k]);
+    const PairModel& mod = models_[u(pair_model_[k])];
+    pair_state_[k] = pair_normal(x_[i], x_[j], r_[i], r_[j], mod.pm, mod.cs, list_.history[k], pair_n_[k],
+                                 pair_delta_[k], pair_fne_[k]);
+  };
   if (!ctx.parallel) {
+    for (std::size_t k = 0; k < np; ++k) normal(k);
     for (std::size_t p = 0; p < x_.size(); ++p) {
       f_[p].setZero();
       t_[p].setZero();
     }
     double max_delta = 0.0;
-    // Owner by owner, its state in registers; the sum order per particle is still ascending k.
+    // Stage 2 owner by owner, its state in registers; the sum order per particle is still
+    // ascending k.
     const std::size_t n = x_.size();
     for (std::size_t i = 0; i < n; ++i) {
       const int kb = list_.offsets[i];
       const int ke = list_.offsets[i + 1];
       if (kb == ke) continue;
-      const Vec3 xi = x_[i];
-      const Vec3 vi = v_[i];
-      const Vec3 wi = w_[i];
+      const Motion mi = motion_of(v_[i], w_[i], vp_[i], wp_[i]);
       const double ri = r_[i];
-      Vec3 fi = f_[i];
-      Vec3 ti = t_[i];
+      // Continue the sums of f_[i], t_[i] (pairs of earlier owners): ascending k per particle.
+      V3 fi = v3(f_[i]);
+      V3 ti = v3(t_[i]);
       for (int kk = kb; kk < ke; ++kk) {
         const auto k = static_cast<std::size_t>(kk);
-        const std::size_t j = u(list_.partner[k]);
-        const PairModel& mod = models_[u(pair_model_[k])];
-        PairWrench pw;
-        if (!pair_wrench(xi, x_[j], vi, v_[j], wi, w_[j], ri, r_[j], mod.pm, mod.cs, dt, list_.history[k], pw)) {
+        const std::uint8_t state = pair_state_[k];
+        if (state == kApart) {
           pair_f_[k].setZero();
           continue;
         }
-        pair_delta_[k] = pw.delta;
-        pair_f_[k] = pw.f;
+        const std::size_t j = u(list_.partner[k]);
+        const PairModel& mod = models_[u(pair_model_[k])];
+        PairWrench pw;
+        pw.delta = pair_delta_[k];
+        if (state == kActive) {
+          pair_finish(v3(pair_n_[k]), pw.delta, pair_fne_[k], mi, motion_of(v_[j], w_[j], vp_[j], wp_[j]), ri, r_[j],
+                      mod.pm, mod.cs, dt, list_.history[k], pw);
+        }
+        pair_f_[k] = to_vec3(pw.f);
         if (!(pw.delta <= frac * mod.cs.R_star) || !wrench_finite(pw)) throw_pair_error(k, ctx);
         if (pw.delta > max_delta) max_delta = pw.delta;
-        fi += pw.f;
-        ti += pw.ti;
-        f_[j] -= pw.f;
-        t_[j] += pw.tj;
+        fi = fi + pw.f;
+        ti = ti + pw.ti;
+        sub_from(f_[j], pw.f);
+        add_to(t_[j], pw.tj);
       }
-      f_[i] = fi;
-      t_[i] = ti;
+      f_[i] = to_vec3(fi);
+      t_[i] = to_vec3(ti);
     }
     ctx.max_overlap = max_delta;
     return;
   }
   double max_delta = 0.0;
   std::size_t bad = np;
-#pragma omp parallel for schedule(static) num_threads(ctx.threads) reduction(max : max_delta) reduction(min : bad)
-  for (std::size_t k = 0; k < np; ++k) {
-    const std::size_t i = u(list_.owner[k]);
-    const std::size_t j = u(list_.partner[k]);
-    const PairModel& mod = models_[u(pair_model_[k])];
-    PairWrench pw;
-    if (!pair_wrench(x_[i], x_[j], v_[i], v_[j], w_[i], w_[j], r_[i], r_[j], mod.pm, mod.cs, dt, list_.history[k], pw)) {
-      pair_f_[k].setZero();
-      pair_ti_[k].setZero();
-      pair_tj_[k].setZero();
-      continue;
+#pragma omp parallel num_threads(ctx.threads)
+  {
+#pragma omp for schedule(static)
+    for (std::size_t k = 0; k < np; ++k) normal(k);
+#pragma omp for schedule(static) reduction(max : max_delta) reduction(min : bad)
+    for (std::size_t k = 0; k < np; ++k) {
+      const std::uint8_t state = pair_state_[k];
+      if (state == kApart) {
+        pair_f_[k].setZero();
+        pair_ti_[k].setZero();
+        pair_tj_[k].setZero();
+        continue;
+      }
+      const std::size_t i = u(list_.owner[k]);
+      const std::size_t j = u(list_.partner[k]);
+      const PairModel& mod = models_[u(pair_model_[k])];
+      PairWrench pw;
+      pw.delta = pair_delta_[k];
+      if (state == kActive) {
+        pair_finish(v3(pair_n_[k]), pw.delta, pair_fne_[k], motion_of(v_[i], w_[i], vp_[i], wp_[i]),
+                    motion_of(v_[j], w_[j], vp_[j], wp_[j]), r_[i], r_[j], mod.pm, mod.cs, dt, list_.history[k], pw);
+      }
+      pair_f_[k] = to_vec3(pw.f);
+      pair_ti_[k] = to_vec3(pw.ti);
+      pair_tj_[k] = to_vec3(pw.tj);
+      if (!(pw.delta <= frac * mod.cs.R_star) || !wrench_finite(pw)) bad = std::min(bad, k);
+      if (pw.delta > max_delta) max_delta = pw.delta;
     }
-    pair_delta_[k] = pw.delta;
-    pair_f_[k] = pw.f;
-    pair_ti_[k] = pw.ti;
-    pair_tj_[k] = pw.tj;
-    if (!(pw.delta <= frac * mod.cs.R_star) || !wrench_finite(pw)) bad = std::min(bad, k);
-    if (pw.delta > max_delta) max_delta = pw.delta;
   }
   if (bad < np) throw_pair_error(bad, ctx);
   ctx.max_overlap = max_delta;
@@ -247,12 +306,11 @@ void World::wall_forces(std::size_t p, StepContext& ctx, double& max_delta) {
     const PairModel& mod = wall_model(wi, p);
     const double li = r_[p] - 0.5 * g.delta;
     const Vec3 contact_point = x_[p] + li * g.n;
-    ContactKinematics k;
-    k.delta = g.delta;
-    k.n = g.n;
-    k.v_rel = ws.surface_velocity(contact_point) - (v_[p] + li * w_[p].cross(g.n));
-    k.omega_rel = w_[p] - ws.omega;
-    const ContactResult res = evaluate_contact(mod.pm, mod.cs, k, ctx.dt, h);
+    // v_rel = v_surface - (v_p + w_p x l_i n): the PairMotion form with wsum = l_i w_p.
+    const Vec3 v_wall = ws.surface_velocity(contact_point);
+    const PairMotion kin{.dv = v3(v_wall - v_[p]), .wsum = v3(li * w_[p]), .w_rel = v3(w_[p] - ws.omega)};
+    const PairMotion damp{.dv = v3(v_wall - vp_[p]), .wsum = v3(li * wp_[p]), .w_rel = v3(wp_[p] - ws.omega)};
+    const ContactResult res = contact_step(mod.pm, mod.cs, g.delta, v3(g.n), kin, damp, ctx.dt, h);
     wall_delta_[wi][p] = g.delta;
     if (!res.active) {
       wall_f_[wi][p].setZero();
@@ -333,10 +391,24 @@ void World::stage_integrate_first(StepContext& ctx) {
   const std::size_t n = x_.size();
   double max_d2 = 0.0;
   double sum_d2 = 0.0;
+  if (vp_.size() != n) {
+    vp_.resize(n);
+    wp_.resize(n);
+  }
   auto body = [&](std::size_t p, double& m, double& sum) {
     if (flags_[p] & kMember) return;  // moved with its body below
-    v_[p] += (h * inv_m_[p]) * f_[p];
-    w_[p] += (h * inv_i_[p]) * t_[p];
+    const Vec3 dv = (h * inv_m_[p]) * f_[p];
+    const Vec3 dw = (h * inv_i_[p]) * t_[p];
+    // vp_, wp_ hold the velocities the last step ended with: a velocity that differs was set
+    // from outside (a driver prescribing the motion, as the quasi-static collide does each step).
+    const bool free_v = v_[p] == vp_[p];
+    const bool free_w = w_[p] == wp_[p];
+    v_[p] += dv;
+    w_[p] += dw;
+    // Predicted v(t+dt) = v(t+dt/2) + dt/2 F(t)/m for the dashpots (file comment); a prescribed
+    // velocity is the velocity of the whole step, so the dashpots see the drift's v(t+dt/2).
+    vp_[p] = free_v ? Vec3(v_[p] + dv) : v_[p];
+    wp_[p] = free_w ? Vec3(w_[p] + dw) : w_[p];
     x_[p] += dt * v_[p];
     const double d2 = (x_[p] - x_build_[p]).squaredNorm();
     m = d2 > m ? d2 : m;
@@ -348,7 +420,30 @@ void World::stage_integrate_first(StepContext& ctx) {
   } else {
     for (std::size_t p = 0; p < n; ++p) body(p, max_d2, sum_d2);
   }
-  if (!bodies_.empty()) integrate_bodies_first(ctx, max_d2, sum_d2);
+  if (!bodies_.empty()) {
+    integrate_bodies_first(ctx, max_d2, sum_d2);
+    // Sub-spheres: the motion of their body's predicted state (v + dt/2 F/M, L + dt/2 tau at the
+    // new pose), the same prediction as for a sphere.
+    for (const Body& b : bodies_) {
+      RigidBodyState pred = b.state;
+      if (!b.frozen && !b.removed) {
+        pred.velocity += (h / pred.mass) * b.wrench.force;
+        pred.angular_momentum += h * b.wrench.torque;
+      }
+      const Eigen::Matrix3d R = rotation_matrix(pred);
+      const Vec3 w = angular_velocity(pred);
+      for (int k = 0; k < b.count; ++k) {
+        const std::size_t q = u(b.first + k);
+        if (b.frozen || b.removed) {
+          vp_[q] = v_[q];
+          wp_[q] = w_[q];
+          continue;
+        }
+        vp_[q] = pred.velocity + w.cross(R * b.offsets[u(k)]);
+        wp_[q] = w;
+      }
+    }
+  }
   ctx.max_displacement2 = max_d2;
   ctx.displacement2_sum = sum_d2;
 }
@@ -362,6 +457,8 @@ void World::stage_integrate_second(const StepContext& ctx) {
   auto body = [&](std::size_t p) {
     v_[p] += (h * inv_m_[p]) * f_[p];
     w_[p] += (h * inv_i_[p]) * t_[p];
+    vp_[p] = v_[p];  // the step's end velocity, to tell a velocity set before the next step
+    wp_[p] = w_[p];
     return v_[p].sum() + w_[p].sum();
   };
   if (ctx.parallel) {
@@ -381,10 +478,16 @@ void World::stage_integrate_second(const StepContext& ctx) {
   if (!bodies_.empty()) integrate_bodies_second(ctx);
 }
 
+void World::current_velocities_as_predicted() {
+  vp_ = v_;
+  wp_ = w_;
+}
+
 void World::step() { run(1); }
 
 void World::evaluate_forces() {
   StepContext ctx = make_context();
+  current_velocities_as_predicted();
   stage_detect(ctx);
   stage_contact_forces(ctx);
   stage_reduce(ctx);
@@ -398,7 +501,8 @@ void World::run(std::int64_t n_steps) {
   for (std::int64_t s = 0; s < n_steps; ++s) {
     StepContext ctx = make_context();
     if (!forces_valid_) {
-      // Forces at the current time, before the first half kick.
+      // Forces at the current time, before the first half kick: the velocities are those of now.
+      current_velocities_as_predicted();
       stage_detect(ctx);
       stage_contact_forces(ctx);
       stage_reduce(ctx);
