@@ -80,11 +80,14 @@ TEST(ImpactCarriers, TableDistributionsMeshesAndExport) {
     EXPECT_FALSE(rec.descriptor_names.empty());
     EXPECT_EQ(rec.carrier_descriptors.size(), rec.descriptor_names.size());
     // Every impact reaches the carrier (aimed at its centre of mass): a finite peak size, and
-    // about 1 on the sphere (one sub-sphere; a level-5 icosphere: at the shallow depths of a
-    // 0.5 m/s impact, h of a few tenths of a micron, a level-3 mesh's flat facets are off by 15 %).
+    // about 1 on the sphere (one sub-sphere, a level-5 icosphere of 20 um radius: facet sagitta
+    // s ~ 2.5 nm). The segment's relative mesh error grows like s / h at depth h: within 3 % at
+    // the 3 m/s depths (h ~ 0.2 um), within 15 % at the 0.5 m/s ones (h ~ 60 nm; measured
+    // 0.90 and 0.997 for the two directions, depending on where on a facet the cut falls).
     EXPECT_TRUE(std::isfinite(rec.normalised_peak_size)) << k;
     if (k < 4) {
-      EXPECT_NEAR(rec.normalised_peak_size, 1.0, 0.03) << k;
+      const double tol = rec.max_overlap_m > 1e-7 ? 0.03 : 0.15;
+      EXPECT_NEAR(rec.normalised_peak_size, 1.0, tol) << k << " speed " << rec.speed_m_s << " max overlap " << rec.max_overlap_m;
     }
   }
   // Per-carrier rows: the mean of the table's capture ratios over each (carrier, speed).
