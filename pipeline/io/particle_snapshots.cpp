@@ -7,6 +7,7 @@
 
 #include <functional>
 #include <stdexcept>
+#include <utility>
 
 namespace admix::pipeline::io {
 
@@ -113,26 +114,18 @@ void write_mesh_vtp(const std::filesystem::path& file, const MeshData& m) {
 }
 
 void find_meshes(const H5Reader& r, const std::string& path, std::vector<MeshData>& out) {
-  if (r.exists(path + "/vertices") && r.exists(path + "/triangles")) {
+  // Impact results store posed meshes as <path>/{vertices, triangles}; a carrier set of
+  // `admix carriers` stores each surface as <carrier>/mesh/{vertices_m, faces}.
+  for (const auto& [vertices, triangles] : {std::pair<const char*, const char*>{"/vertices", "/triangles"},
+                                            std::pair<const char*, const char*>{"/vertices_m", "/faces"}}) {
+    if (!r.exists(path + vertices) || !r.exists(path + triangles)) continue;
     MeshData m;
     m.path = path;
     m.name = path.substr(1);
     for (auto& c : m.name)
       if (c == '/') c = '_';
-    m.vertices = r.read_doubles(path + "/vertices");
-    m.triangles = r.read_ints(path + "/triangles");
-    out.push_back(std::move(m));
-    return;
-  }
-  // A carrier set of `admix carriers` stores each surface as <carrier>/mesh/{vertices_m, faces}.
-  if (r.exists(path + "/vertices_m") && r.exists(path + "/faces")) {
-    MeshData m;
-    m.path = path;
-    m.name = path.substr(1);
-    for (auto& c : m.name)
-      if (c == '/') c = '_';
-    m.vertices = r.read_doubles(path + "/vertices_m");
-    m.triangles = r.read_ints(path + "/faces");
+    m.vertices = r.read_doubles(path + vertices);
+    m.triangles = r.read_ints(path + triangles);
     out.push_back(std::move(m));
     return;
   }
