@@ -144,6 +144,7 @@ struct StepContext {
   int threads = 1;
   double max_overlap = 0.0;  // over pairs and walls, this step
   double max_displacement2 = 0.0;  // largest squared displacement since the last rebuild (from the drift)
+  double displacement_box2 = 0.0;  // squared diagonal of the box spanned by those displacements
   double displacement2_sum = 0.0;  // their sum: non-finite exactly when a position is
 };
 

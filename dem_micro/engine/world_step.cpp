@@ -20,12 +20,16 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace admix::dem {
 namespace {
+
+constexpr double kHuge = std::numeric_limits<double>::infinity();
 
 // One pair's wrench. Contact point c = x_i + (R_i - delta/2) n, lever arms r_i = (R_i - delta/2) n
 // and r_j = -(R_j - delta/2) n, so x_i + r_i = x_j + r_j and angular momentum is conserved.
@@ -136,7 +140,12 @@ void World::stage_detect(StepContext& ctx) {
   const double half_skin2 = 0.25 * skin_ * skin_;
   const std::size_t n = x_.size();
   // The drift of stage_integrate_first measured the displacements since the last rebuild.
-  bool need = list_dirty_ || !(ctx.max_displacement2 <= half_skin2);
+  // The list stays valid while no pair's separation has changed by the skin. With d_k the
+  // displacements since the build and any common vector c, |d_j - d_i| <= 2 max_k |d_k - c|; c = 0
+  // gives the usual max |d_k| <= skin/2, c = the centre of the box spanned by the d_k gives
+  // "box diagonal <= skin", which also holds while everything drifts together (an agglomerate
+  // flying at a target rebuilds half as often). Either bound suffices, so both are tried.
+  bool need = list_dirty_ || !(ctx.max_displacement2 <= half_skin2 || ctx.displacement_box2 <= skin_ * skin_);
   if (!std::isfinite(ctx.displacement2_sum) || need) {
     for (std::size_t p = 0; p < n; ++p) {
       if (x_[p].allFinite()) continue;
@@ -391,6 +400,8 @@ void World::stage_integrate_first(StepContext& ctx) {
   const std::size_t n = x_.size();
   double max_d2 = 0.0;
   double sum_d2 = 0.0;
+  double lo[3] = {kHuge, kHuge, kHuge};
+  double hi[3] = {-kHuge, -kHuge, -kHuge};
   if (vp_.size() != n) {
     vp_.resize(n);
     wp_.resize(n);
@@ -410,18 +421,34 @@ void World::stage_integrate_first(StepContext& ctx) {
     vp_[p] = free_v ? Vec3(v_[p] + dv) : v_[p];
     wp_[p] = free_w ? Vec3(w_[p] + dw) : w_[p];
     x_[p] += dt * v_[p];
-    const double d2 = (x_[p] - x_build_[p]).squaredNorm();
+    const Vec3 d = x_[p] - x_build_[p];
+    const double d2 = d.squaredNorm();
     m = d2 > m ? d2 : m;
     sum += d2;
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = d[a] < lo[a] ? d[a] : lo[a];
+      hi[a] = d[a] > hi[a] ? d[a] : hi[a];
+    }
   };
   if (ctx.parallel) {
-#pragma omp parallel for schedule(static) num_threads(ctx.threads) reduction(max : max_d2) reduction(+ : sum_d2)
+#pragma omp parallel for schedule(static) num_threads(ctx.threads) reduction(max : max_d2, hi[:3]) \
+    reduction(+ : sum_d2) reduction(min : lo[:3])
     for (std::size_t p = 0; p < n; ++p) body(p, max_d2, sum_d2);
   } else {
     for (std::size_t p = 0; p < n; ++p) body(p, max_d2, sum_d2);
   }
   if (!bodies_.empty()) {
     integrate_bodies_first(ctx, max_d2, sum_d2);
+    for (const Body& b : bodies_) {
+      for (int k = 0; k < b.count; ++k) {
+        const std::size_t q = u(b.first + k);
+        const Vec3 d = x_[q] - x_build_[q];
+        for (int a = 0; a < 3; ++a) {
+          lo[a] = std::min(lo[a], d[a]);
+          hi[a] = std::max(hi[a], d[a]);
+        }
+      }
+    }
     // Sub-spheres: the motion of their body's predicted state (v + dt/2 F/M, L + dt/2 tau at the
     // new pose), the same prediction as for a sphere.
     for (const Body& b : bodies_) {
@@ -446,6 +473,8 @@ void World::stage_integrate_first(StepContext& ctx) {
   }
   ctx.max_displacement2 = max_d2;
   ctx.displacement2_sum = sum_d2;
+  ctx.displacement_box2 = 0.0;
+  for (int a = 0; a < 3; ++a) ctx.displacement_box2 += (hi[a] - lo[a]) * (hi[a] - lo[a]);  // inf when n = 0
 }
 
 void World::stage_integrate_second(const StepContext& ctx) {

@@ -203,3 +203,42 @@ TEST(Walls, RotatingDrumDragsASphere) {
 
 }  // namespace
 }  // namespace admix::dem
+
+namespace admix::dem {
+namespace {
+
+// The list-validity bound (world_step.cpp stage_detect): a rebuild is due only when both the
+// largest displacement exceeds skin/2 and the box of displacements has a diagonal above the
+// skin. A cluster drifting together at a frozen target therefore rebuilds about once per skin
+// of travel (not per half skin), never while drifting alone, and still meets the target.
+TEST(NeighborList, CommonDriftRebuildsOncePerSkinAndMissesNothing) {
+  const double skin = 1e-7;
+  auto run = [&](bool with_target) {
+    WorldDef def;
+    def.species = {primary(0.0, 1.0)};
+    def.options.skin = skin;
+    World w(def);
+    const double v = 1.0;
+    if (with_target) w.add_sphere(SphereDef{.species = 0, .position = Vec3::Zero(), .frozen = true});
+    // Two spheres side by side, 2 um apart from the target's surface, flying at it along -x.
+    const double x0 = 2 * 2.5e-6 + 2e-6;
+    w.add_sphere(SphereDef{.species = 0, .position = Vec3(x0, 0.0, 0.0), .velocity = Vec3(-v, 0, 0)});
+    w.add_sphere(SphereDef{.species = 0, .position = Vec3(x0 + 6e-6, 3e-6, 0.0), .velocity = Vec3(-v, 0, 0)});
+    const auto steps = static_cast<std::int64_t>(1.5e-6 / (v * w.dt()));  // 1.5 um of travel, no contact
+    w.run(steps);
+    const double travel = v * w.dt() * static_cast<double>(steps);
+    const std::int64_t drift_rebuilds = w.stats().rebuilds;
+    w.run(steps);  // on into the target (Hertz, e = 1): the leading sphere must bounce
+    return std::tuple{drift_rebuilds, travel, w.velocity(with_target ? 1 : 0).x()};
+  };
+  const auto [alone, travel_a, v_alone] = run(false);
+  EXPECT_EQ(alone, 1);  // the first build only
+  EXPECT_LT(v_alone, 0.0);
+  const auto [target, travel, v_after] = run(true);
+  // One build at the start, then one per skin of travel (the displacement box spans 0 .. travel).
+  EXPECT_NEAR(static_cast<double>(target), 1.0 + std::floor(travel / skin), 1.0) << "travel " << travel;
+  EXPECT_GT(v_after, 0.9);  // the contact with the frozen target was found: it rebounded
+}
+
+}  // namespace
+}  // namespace admix::dem
