@@ -27,6 +27,8 @@ enum ParticleFlag : std::uint8_t {
   kFrozen = 1u,    // not integrated; pairs of two frozen particles are not listed
   kRemoved = 2u,   // out of the simulation (e.g. left a bounded domain): not listed, not integrated
   kMember = 4u,    // a sub-sphere of a rigid body: moved with its body, not integrated on its own
+  kVelocitySet = 8u,   // velocity set from outside since the last step (World::set_velocity)
+  kSpinSet = 16u,      // spin set from outside since the last step (World::set_omega)
 };
 
 struct NeighborInput {

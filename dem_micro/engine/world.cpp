@@ -142,11 +142,15 @@ void World::set_position(int id, const Vec3& x) {
 }
 void World::set_velocity(int id, const Vec3& v) {
   if (flags_[u(id)] & kMember) throw std::invalid_argument("set_velocity: particle " + std::to_string(id) + " is a sub-sphere (use set_body_velocity)");
-  if (!is_frozen(id) && !is_removed(id)) v_[u(id)] = v;
+  if (is_frozen(id) || is_removed(id)) return;
+  v_[u(id)] = v;
+  flags_[u(id)] |= kVelocitySet;
 }
 void World::set_omega(int id, const Vec3& w) {
   if (flags_[u(id)] & kMember) throw std::invalid_argument("set_omega: particle " + std::to_string(id) + " is a sub-sphere (use set_body_velocity)");
-  if (!is_frozen(id) && !is_removed(id)) w_[u(id)] = w;
+  if (is_frozen(id) || is_removed(id)) return;
+  w_[u(id)] = w;
+  flags_[u(id)] |= kSpinSet;
 }
 void World::set_frozen(int id, bool frozen) {
   const std::size_t p = u(id);

@@ -18,6 +18,7 @@
 #include "dem_micro/engine/walls.hpp"
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <span>
 #include <unordered_map>
@@ -262,9 +263,29 @@ class World {
   [[nodiscard]] const PairModel& wall_model(std::size_t wall, std::size_t p) const {
     return wall_models_[u(wall_row_[p]) * def_.walls.size() + wall];
   }
-  void place_members(Body& b, double& max_d2, double& sum_d2);  // sub-sphere x, v, w from the body state
+  // Displacements since the last list build, for the rebuild test of stage_detect.
+  struct Displacements {
+    double max2 = 0.0;
+    double sum2 = 0.0;
+    double lo[3] = {kInf, kInf, kInf};
+    double hi[3] = {-kInf, -kInf, -kInf};
+    void add(const Vec3& d) {
+      const double d2 = d.squaredNorm();
+      max2 = d2 > max2 ? d2 : max2;
+      sum2 += d2;
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = d[a] < lo[a] ? d[a] : lo[a];
+        hi[a] = d[a] > hi[a] ? d[a] : hi[a];
+      }
+    }
+    static constexpr double kInf = std::numeric_limits<double>::infinity();
+  };
+  // Sub-sphere x, v, w from the body state; their displacements go to `moved` when given.
+  void place_members(Body& b, Displacements* moved = nullptr);
   void stage_reduce_bodies(StepContext& ctx);
-  void integrate_bodies_first(StepContext& ctx, double& max_d2, double& sum_d2);
+  // First half step of every free body, then the sub-spheres' positions and the predicted
+  // velocities the dashpots see (from the body's v + dt/2 F/M, L + dt/2 tau, as for a sphere).
+  void integrate_bodies_first(StepContext& ctx, Displacements& moved);
   void integrate_bodies_second(const StepContext& ctx);
   void remove_body(std::size_t body, const StepContext& ctx);
 

@@ -109,9 +109,7 @@ int World::add_body(const BodyDef& b) {
     }
   }
   bodies_.push_back(std::move(body));
-  double unused_max = 0.0;
-  double unused_sum = 0.0;
-  place_members(bodies_.back(), unused_max, unused_sum);
+  place_members(bodies_.back());
   for (int p = bodies_.back().first; p < bodies_.back().first + bodies_.back().count; ++p) x_build_[u(p)] = x_[u(p)];
 
   // Size levels must cover the sub-sphere radii.
@@ -150,7 +148,7 @@ World::PairModel World::make_pair_model(std::size_t i, std::size_t j) const {
 
 Vec3 World::body_omega(int body) const { return angular_velocity(bodies_[u(body)].state); }
 
-void World::place_members(Body& b, double& max_d2, double& sum_d2) {
+void World::place_members(Body& b, Displacements* moved) {
   const Eigen::Matrix3d R = rotation_matrix(b.state);
   const Vec3 w = angular_velocity(b.state);
   for (int k = 0; k < b.count; ++k) {
@@ -159,9 +157,7 @@ void World::place_members(Body& b, double& max_d2, double& sum_d2) {
     x_[p] = b.state.position + r;
     v_[p] = b.state.velocity + w.cross(r);
     w_[p] = w;
-    const double d2 = (x_[p] - x_build_[p]).squaredNorm();
-    max_d2 = d2 > max_d2 ? d2 : max_d2;
-    sum_d2 += d2;
+    if (moved) moved->add(x_[p] - x_build_[p]);
   }
 }
 
@@ -172,9 +168,7 @@ void World::set_body_pose(int body, const Vec3& position, const Eigen::Quaternio
   // L is kept in the space frame; the angular velocity follows from the new orientation.
   b.state.position = position;
   b.state.orientation = orientation.normalized();
-  double unused_max = 0.0;
-  double unused_sum = 0.0;
-  place_members(b, unused_max, unused_sum);
+  place_members(b);
   list_dirty_ = true;
   forces_valid_ = false;
 }
@@ -186,9 +180,7 @@ void World::set_body_velocity(int body, const Vec3& velocity, const Vec3& omega)
     throw std::invalid_argument("set_body_velocity: body " + std::to_string(body) + ": non-finite velocity");
   b.state = make_rigid_body(b.state.mass, b.state.principal_inertia, b.state.position, b.state.orientation, velocity,
                             omega);
-  double unused_max = 0.0;
-  double unused_sum = 0.0;
-  place_members(b, unused_max, unused_sum);
+  place_members(b);
 }
 
 void World::set_body_frozen(int body, bool frozen) {
@@ -231,11 +223,31 @@ void World::stage_reduce_bodies(StepContext& ctx) {
   }
 }
 
-void World::integrate_bodies_first(StepContext& ctx, double& max_d2, double& sum_d2) {
+void World::integrate_bodies_first(StepContext& ctx, Displacements& moved) {
+  const double h = 0.5 * ctx.dt;
   for (Body& b : bodies_) {
-    if (b.frozen || b.removed) continue;
+    if (b.frozen || b.removed) {
+      // At rest (and unmoved since the build): the prediction is the velocity.
+      for (int k = 0; k < b.count; ++k) {
+        const std::size_t p = u(b.first + k);
+        vp_[p] = v_[p];
+        wp_[p] = w_[p];
+        moved.add(x_[p] - x_build_[p]);
+      }
+      continue;
+    }
     first_half(b.state, b.wrench.force, b.wrench.torque, ctx.dt);
-    place_members(b, max_d2, sum_d2);
+    place_members(b, &moved);
+    RigidBodyState pred = b.state;
+    pred.velocity += (h / pred.mass) * b.wrench.force;
+    pred.angular_momentum += h * b.wrench.torque;
+    const Eigen::Matrix3d R = rotation_matrix(pred);
+    const Vec3 w = angular_velocity(pred);
+    for (int k = 0; k < b.count; ++k) {
+      const std::size_t p = u(b.first + k);
+      vp_[p] = pred.velocity + w.cross(R * b.offsets[u(k)]);
+      wp_[p] = w;
+    }
   }
 }
 

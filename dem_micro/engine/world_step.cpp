@@ -406,20 +406,21 @@ void World::stage_integrate_first(StepContext& ctx) {
     vp_.resize(n);
     wp_.resize(n);
   }
+  constexpr auto kSet = static_cast<std::uint8_t>(kVelocitySet | kSpinSet);
   auto body = [&](std::size_t p, double& m, double& sum) {
     if (flags_[p] & kMember) return;  // moved with its body below
     const Vec3 dv = (h * inv_m_[p]) * f_[p];
     const Vec3 dw = (h * inv_i_[p]) * t_[p];
-    // vp_, wp_ hold the velocities the last step ended with: a velocity that differs was set
-    // from outside (a driver prescribing the motion, as the quasi-static collide does each step).
-    const bool free_v = v_[p] == vp_[p];
-    const bool free_w = w_[p] == wp_[p];
+    // A velocity set from outside since the last step (a driver prescribing the motion, as the
+    // quasi-static collide does each step) is the velocity of the whole step.
+    const std::uint8_t set = flags_[p] & kSet;
+    if (set) flags_[p] &= static_cast<std::uint8_t>(~kSet);
     v_[p] += dv;
     w_[p] += dw;
-    // Predicted v(t+dt) = v(t+dt/2) + dt/2 F(t)/m for the dashpots (file comment); a prescribed
-    // velocity is the velocity of the whole step, so the dashpots see the drift's v(t+dt/2).
-    vp_[p] = free_v ? Vec3(v_[p] + dv) : v_[p];
-    wp_[p] = free_w ? Vec3(w_[p] + dw) : w_[p];
+    // Predicted v(t+dt) = v(t+dt/2) + dt/2 F(t)/m for the dashpots (file comment); for a
+    // prescribed velocity the dashpots see the drift's v(t+dt/2).
+    vp_[p] = (set & kVelocitySet) ? v_[p] : Vec3(v_[p] + dv);
+    wp_[p] = (set & kSpinSet) ? w_[p] : Vec3(w_[p] + dw);
     x_[p] += dt * v_[p];
     const Vec3 d = x_[p] - x_build_[p];
     const double d2 = d.squaredNorm();
@@ -437,44 +438,18 @@ void World::stage_integrate_first(StepContext& ctx) {
   } else {
     for (std::size_t p = 0; p < n; ++p) body(p, max_d2, sum_d2);
   }
-  if (!bodies_.empty()) {
-    integrate_bodies_first(ctx, max_d2, sum_d2);
-    for (const Body& b : bodies_) {
-      for (int k = 0; k < b.count; ++k) {
-        const std::size_t q = u(b.first + k);
-        const Vec3 d = x_[q] - x_build_[q];
-        for (int a = 0; a < 3; ++a) {
-          lo[a] = std::min(lo[a], d[a]);
-          hi[a] = std::max(hi[a], d[a]);
-        }
-      }
-    }
-    // Sub-spheres: the motion of their body's predicted state (v + dt/2 F/M, L + dt/2 tau at the
-    // new pose), the same prediction as for a sphere.
-    for (const Body& b : bodies_) {
-      RigidBodyState pred = b.state;
-      if (!b.frozen && !b.removed) {
-        pred.velocity += (h / pred.mass) * b.wrench.force;
-        pred.angular_momentum += h * b.wrench.torque;
-      }
-      const Eigen::Matrix3d R = rotation_matrix(pred);
-      const Vec3 w = angular_velocity(pred);
-      for (int k = 0; k < b.count; ++k) {
-        const std::size_t q = u(b.first + k);
-        if (b.frozen || b.removed) {
-          vp_[q] = v_[q];
-          wp_[q] = w_[q];
-          continue;
-        }
-        vp_[q] = pred.velocity + w.cross(R * b.offsets[u(k)]);
-        wp_[q] = w;
-      }
-    }
+  Displacements moved;
+  moved.max2 = max_d2;
+  moved.sum2 = sum_d2;
+  for (int a = 0; a < 3; ++a) {
+    moved.lo[a] = lo[a];
+    moved.hi[a] = hi[a];
   }
-  ctx.max_displacement2 = max_d2;
-  ctx.displacement2_sum = sum_d2;
+  if (!bodies_.empty()) integrate_bodies_first(ctx, moved);
+  ctx.max_displacement2 = moved.max2;
+  ctx.displacement2_sum = moved.sum2;
   ctx.displacement_box2 = 0.0;
-  for (int a = 0; a < 3; ++a) ctx.displacement_box2 += (hi[a] - lo[a]) * (hi[a] - lo[a]);  // inf when n = 0
+  for (int a = 0; a < 3; ++a) ctx.displacement_box2 += (moved.hi[a] - moved.lo[a]) * (moved.hi[a] - moved.lo[a]);  // inf when n = 0
 }
 
 void World::stage_integrate_second(const StepContext& ctx) {
@@ -486,8 +461,6 @@ void World::stage_integrate_second(const StepContext& ctx) {
   auto body = [&](std::size_t p) {
     v_[p] += (h * inv_m_[p]) * f_[p];
     w_[p] += (h * inv_i_[p]) * t_[p];
-    vp_[p] = v_[p];  // the step's end velocity, to tell a velocity set before the next step
-    wp_[p] = w_[p];
     return v_[p].sum() + w_[p].sum();
   };
   if (ctx.parallel) {
@@ -510,6 +483,8 @@ void World::stage_integrate_second(const StepContext& ctx) {
 void World::current_velocities_as_predicted() {
   vp_ = v_;
   wp_ = w_;
+  // Forces evaluated from scratch see the velocities of now, whoever set them.
+  for (auto& f : flags_) f &= static_cast<std::uint8_t>(~(kVelocitySet | kSpinSet));
 }
 
 void World::step() { run(1); }
