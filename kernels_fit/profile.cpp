@@ -82,6 +82,40 @@ std::optional<std::pair<double, double>> solve_bracketed(F f, double lo, double 
   }
 }
 
+// One end of a likelihood-ratio interval: step out from the estimate `hat` towards `limit` by h,
+// 1.6 h, 1.6^2 h, ... until the statistic `excess` (< 0 at hat) reaches 0, then TOMS 748 on the
+// last step. at_limit: it stayed below 0 up to the limit; ok = false: no interval (a NaN, or a
+// bracket the solver rejects).
+struct IntervalEnd {
+  bool ok = false;
+  bool at_limit = false;
+  double value = 0.0;
+};
+template <class F>
+IntervalEnd interval_end(F excess, double hat, double limit, double h, int max_steps) {
+  const double dir = limit < hat ? -1.0 : 1.0;
+  double inner = hat;
+  double outer = hat;
+  for (int k = 0; k < max_steps; ++k) {
+    inner = outer;
+    outer = hat + dir * h;
+    if (dir * (outer - limit) >= 0.0) outer = limit;
+    const double f_outer = excess(outer);
+    if (std::isnan(f_outer)) return {};
+    if (f_outer >= 0.0) {
+      auto tol = boost::math::tools::eps_tolerance<double>(40);
+      std::uintmax_t iterations = 100;
+      const auto root = solve_bracketed(excess, std::min(inner, outer), std::max(inner, outer), tol, iterations);
+      if (!root) return {};
+      const double end = 0.5 * (root->first + root->second);
+      return {std::isfinite(end), false, end};
+    }
+    if (outer == limit) break;
+    h *= 1.6;
+  }
+  return {true, true, limit};
+}
+
 // Minimum of f on [lo, hi]: a grid scan finds the best cell, then Brent refines it within its two
 // neighbouring cells. Brent alone on the whole range can stop far from a sharply peaked optimum
 // (a tight sample, precision ~ 200, profiled over the mean on (0, 1) gave a profile 240 log units
@@ -140,39 +174,10 @@ ProfileInterval profile_shape_interval(const FamilyParams& mle, const Sample& s,
   double step = std::isfinite(se_log) && se_log > 0.0 ? std::clamp(se_log, 0.02, 2.0) : 0.5;
   double ends[2] = {0.0, 0.0};
   for (int side = 0; side < 2; ++side) {
-    const double dir = side == 0 ? -1.0 : 1.0;
-    const double limit = side == 0 ? kLogMin : kLogMax;
-    double inner = t_hat;
-    double outer = t_hat;
-    double f_outer = -critical;
-    double h = step;
-    bool bracketed = false;
-    for (int k = 0; k < 60; ++k) {
-      inner = outer;
-      outer = t_hat + dir * h;
-      if (dir * (outer - limit) >= 0.0) outer = limit;
-      f_outer = excess(outer);
-      if (std::isnan(f_outer)) return out;
-      if (f_outer >= 0.0) {
-        bracketed = true;
-        break;
-      }
-      if (outer == limit) break;
-      h *= 1.6;
-    }
-    if (!bracketed) {
-      // The likelihood stays within the critical drop up to the shape range: the end is that bound.
-      ends[side] = limit;
-      continue;
-    }
-    auto tol = boost::math::tools::eps_tolerance<double>(40);
-    std::uintmax_t iterations = 100;
-    const double lo = std::min(inner, outer);
-    const double hi = std::max(inner, outer);
-    const auto root = solve_bracketed(excess, lo, hi, tol, iterations);
-    if (!root) return out;
-    ends[side] = 0.5 * (root->first + root->second);
-    if (!std::isfinite(ends[side])) return out;
+    // Within the critical drop up to the shape range: the end is that bound.
+    const IntervalEnd e = interval_end(excess, t_hat, side == 0 ? kLogMin : kLogMax, step, 60);
+    if (!e.ok) return out;
+    ends[side] = e.value;
   }
   out.interval = {std::exp(ends[0]), std::exp(ends[1])};
   out.ok = true;
@@ -237,31 +242,9 @@ ProfileInterval profile_moment_interval(const FamilyParams& mle, const Sample& s
   if (!(excess(theta_hat) < 0.0)) return out;
   double ends[2] = {0.0, 0.0};
   for (int side = 0; side < 2; ++side) {
-    const double dir = side == 0 ? -1.0 : 1.0;
-    const double limit = side == 0 ? theta_min : theta_max;
-    double inner = theta_hat;
-    double outer = theta_hat;
-    double h = 0.05;
-    bool bracketed = false;
-    for (int k = 0; k < 80; ++k) {
-      inner = outer;
-      outer = theta_hat + dir * h;
-      if (dir * (outer - limit) >= 0.0) outer = limit;
-      const double f_outer = excess(outer);
-      if (std::isnan(f_outer)) return out;
-      if (f_outer >= 0.0) {
-        bracketed = true;
-        break;
-      }
-      if (outer == limit) break;
-      h *= 1.6;
-    }
-    if (!bracketed) return out;
-    auto tol = boost::math::tools::eps_tolerance<double>(40);
-    std::uintmax_t iterations = 100;
-    const auto root = solve_bracketed(excess, std::min(inner, outer), std::max(inner, outer), tol, iterations);
-    if (!root) return out;
-    ends[side] = 0.5 * (root->first + root->second);
+    const IntervalEnd e = interval_end(excess, theta_hat, side == 0 ? theta_min : theta_max, 0.05, 80);
+    if (!e.ok || e.at_limit) return out;
+    ends[side] = e.value;
   }
   if (which == 0) {
     out.interval = {1.0 / (1.0 + std::exp(-ends[0])), 1.0 / (1.0 + std::exp(-ends[1]))};
