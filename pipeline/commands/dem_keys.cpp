@@ -64,12 +64,7 @@ void add_agglomerate_keys(Schema& s) {
   s.add(Key{.path = "agglomerate.pull_fraction", .type = Type::Real, .default_value = d.pull_fraction, .min = 0.0,
             .max = 1.0, .max_exclusive = true,
             .doc = "centripetal pull per primary as a fraction of the pull-off force 1.5 pi Gamma R*; 0: none"});
-  s.add(Key{.path = "agglomerate.dt", .type = Type::Real, .unit = "s", .optional = true, .min = 0.0,
-            .min_exclusive = true, .doc = "time step (default: dt_fraction of the Rayleigh time)"});
-  s.add(Key{.path = "agglomerate.dt_fraction", .type = Type::Real, .default_value = d.dt_fraction, .min = 0.0,
-            .max = 1.0, .min_exclusive = true, .doc = "time step as a fraction of the Rayleigh time"});
-  s.add(Key{.path = "agglomerate.skin", .type = Type::Real, .unit = "m", .optional = true, .min = 0.0,
-            .min_exclusive = true, .doc = "Verlet skin (default: the engine's, above delta_C)"});
+  add_time_step_keys(s, "agglomerate", d.dt_fraction);
   s.add(Key{.path = "agglomerate.check_interval", .type = Type::Integer, .default_value = d.check_interval,
             .min = 1.0, .doc = "steps between steadiness checks"});
   s.add(Key{.path = "agglomerate.steady_tolerance", .type = Type::Real, .default_value = d.steady_tolerance,
@@ -97,9 +92,7 @@ dem::AgglomerateDef read_agglomerate_def(const config::Config& c) {
   d.lattice_overlap = c.real("agglomerate.lattice_overlap");
   d.seed = static_cast<std::uint64_t>(c.integer("agglomerate.seed"));
   d.pull_fraction = c.real("agglomerate.pull_fraction");
-  if (c.has("agglomerate.dt")) d.dt = c.real("agglomerate.dt");
-  d.dt_fraction = c.real("agglomerate.dt_fraction");
-  if (c.has("agglomerate.skin")) d.skin = c.real("agglomerate.skin");
+  read_time_step(c, "agglomerate", d);
   d.check_interval = c.integer("agglomerate.check_interval");
   d.steady_tolerance = c.real("agglomerate.steady_tolerance");
   d.ke_tolerance = c.real("agglomerate.ke_tolerance");
@@ -119,6 +112,17 @@ dem::Agglomerate build_agglomerate_with_progress(const dem::AgglomerateDef& d, c
       d, [&](std::int64_t step, std::int64_t, const dem::Agglomerate&) { progress.update(step); });
   progress.finish();
   return a;
+}
+
+void add_time_step_keys(config::Schema& s, const std::string& prefix, double dt_fraction) {
+  using config::Key;
+  using config::Type;
+  s.add(Key{.path = prefix + ".dt", .type = Type::Real, .unit = "s", .optional = true, .min = 0.0, .min_exclusive = true,
+            .doc = "time step (default: dt_fraction of the Rayleigh time); above the Rayleigh time is an error"});
+  s.add(Key{.path = prefix + ".dt_fraction", .type = Type::Real, .default_value = dt_fraction, .min = 0.0, .max = 1.0,
+            .min_exclusive = true, .doc = "time step as a fraction of the Rayleigh time"});
+  s.add(Key{.path = prefix + ".skin", .type = Type::Real, .unit = "m", .optional = true, .min = 0.0,
+            .min_exclusive = true, .doc = "Verlet skin (default: the engine's, above delta_C)"});
 }
 
 void add_carrier_set_keys(config::Schema& s, const std::string& what) {

@@ -81,12 +81,7 @@ Schema dispersion_schema() {
           "spherical histograms: polar bins (angle from the impact direction, carrier frame)");
   integer("dispersion.azimuth_bins", d.azimuth_bins, 1.0, "spherical histograms: azimuth bins");
   integer("dispersion.force_bins", d.force_bins, 1.0, "bins of the F_C distributions (equal in ln F)");
-  s.add(Key{.path = "dispersion.dt", .type = Type::Real, .unit = "s", .optional = true, .min = 0.0,
-            .min_exclusive = true, .doc = "time step (default: dt_fraction of the Rayleigh time)"});
-  s.add(Key{.path = "dispersion.dt_fraction", .type = Type::Real, .default_value = d.dt_fraction, .min = 0.0,
-            .max = 1.0, .min_exclusive = true, .doc = "time step as a fraction of the Rayleigh time"});
-  s.add(Key{.path = "dispersion.skin", .type = Type::Real, .unit = "m", .optional = true, .min = 0.0,
-            .min_exclusive = true, .doc = "Verlet skin (default: the engine's)"});
+  add_time_step_keys(s, "dispersion", d.dt_fraction);
   real("wall.youngs_modulus", "Pa", 2e11, 0.0, true, "wall: Young modulus E");
   s.add(Key{.path = "wall.poisson_ratio", .type = Type::Real, .default_value = 0.3, .min = -1.0, .max = 0.5,
             .min_exclusive = true, .max_exclusive = true, .doc = "wall: Poisson ratio"});
@@ -122,9 +117,7 @@ dem::DispersionDef read_def(const config::Config& c) {
   d.polar_bins = static_cast<int>(c.integer("dispersion.polar_bins"));
   d.azimuth_bins = static_cast<int>(c.integer("dispersion.azimuth_bins"));
   d.force_bins = static_cast<int>(c.integer("dispersion.force_bins"));
-  if (c.has("dispersion.dt")) d.dt = c.real("dispersion.dt");
-  d.dt_fraction = c.real("dispersion.dt_fraction");
-  if (c.has("dispersion.skin")) d.skin = c.real("dispersion.skin");
+  read_time_step(c, "dispersion", d);
   d.wall_material.youngs_modulus = c.real("wall.youngs_modulus");
   d.wall_material.poisson_ratio = c.real("wall.poisson_ratio");
   d.wall_material.restitution = c.real("wall.restitution");

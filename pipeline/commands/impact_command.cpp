@@ -63,12 +63,7 @@ Schema impact_schema() {
             .doc = "surface gap between agglomerate and carrier at the start"});
   s.add(Key{.path = "impact.gamma_carrier_drug", .type = Type::Real, .unit = "J/m^2", .optional = true, .min = 0.0,
             .doc = "carrier-primary work of adhesion Gamma_fc (default sqrt(Gamma_ff Gamma_cc))"});
-  s.add(Key{.path = "impact.dt", .type = Type::Real, .unit = "s", .optional = true, .min = 0.0, .min_exclusive = true,
-            .doc = "time step (default: dt_fraction of the Rayleigh time); above the Rayleigh time is an error"});
-  s.add(Key{.path = "impact.dt_fraction", .type = Type::Real, .default_value = d.dt_fraction, .min = 0.0, .max = 1.0,
-            .min_exclusive = true, .doc = "time step as a fraction of the Rayleigh time"});
-  s.add(Key{.path = "impact.skin", .type = Type::Real, .unit = "m", .optional = true, .min = 0.0,
-            .min_exclusive = true, .doc = "Verlet skin (default: the engine's, above delta_C)"});
+  add_time_step_keys(s, "impact", d.dt_fraction);
   s.add(Key{.path = "impact.fixed_steps", .type = Type::Integer, .default_value = std::int64_t{0}, .min = 0.0,
             .doc = "run exactly this many steps per impact (benchmarks); 0: until the contact state is steady"});
   s.add(Key{.path = "impact.check_interval", .type = Type::Integer, .default_value = d.check_interval, .min = 1.0,
@@ -109,9 +104,7 @@ dem::ImpactDef read_impact_def(const config::Config& c) {
     d.fixed_direction = Eigen::Vector3d(v[0], v[1], v[2]);
   }
   d.gap = c.real("impact.gap");
-  if (c.has("impact.dt")) d.dt = c.real("impact.dt");
-  d.dt_fraction = c.real("impact.dt_fraction");
-  if (c.has("impact.skin")) d.skin = c.real("impact.skin");
+  read_time_step(c, "impact", d);
   d.fixed_steps = c.integer("impact.fixed_steps");
   d.check_interval = c.integer("impact.check_interval");
   d.stable_checks = static_cast<int>(c.integer("impact.stable_checks"));
