@@ -31,6 +31,26 @@ const Agglomerate& small_lattice_agglomerate() {
   return a;
 }
 
+DispersionDef small_dispersion_def(int n_drug, double drug_rolling_friction) {
+  DispersionDef d;
+  d.drug.name = "drug";
+  d.drug.radius = 1.5e-6;
+  d.drug.density = 1500.0;
+  d.drug.material = Material{.youngs_modulus = 1e8, .poisson_ratio = 0.3, .restitution = 0.5, .sliding_friction = 0.5};
+  d.drug.material.rolling_friction = drug_rolling_friction;
+  d.drug.work_of_adhesion = 0.004;
+  d.carrier = d.drug;
+  d.carrier.name = "carrier";
+  d.carrier.radius = 20e-6;
+  d.carrier.material.youngs_modulus = 1e9;
+  d.wall_material = Material{.youngs_modulus = 1e10, .poisson_ratio = 0.3, .restitution = 0.5, .sliding_friction = 0.5};
+  d.n_drug = n_drug;
+  d.seed = 7;
+  d.shell_thickness = 2e-6;
+  d.pull_fraction = 0.02;
+  return d;
+}
+
 double hand_work_of_separation(double gamma, double r_star, double e_star) {
   constexpr double kPi = std::numbers::pi;
   const double a0 = std::cbrt(9.0 * kPi * gamma * r_star * r_star / (2.0 * e_star));

@@ -5,6 +5,7 @@
 #pragma once
 
 #include "dem_micro/scenes/agglomerate.hpp"
+#include "dem_micro/scenes/dispersion.hpp"
 
 namespace admix::dem::test {
 
@@ -13,6 +14,11 @@ Species impact_drug();
 
 // The anchor scene's lattice construction in a 7.5 um sphere, relaxed 1000 steps (built once).
 const Agglomerate& small_lattice_agglomerate();
+
+// A small, soft, weakly adhesive dispersion unit so that the tests stay fast: 20 um carrier
+// sphere (E 1 GPa), n_drug drug of 1.5 um (E 100 MPa, Gamma 0.004 J/m^2: drug near the far pole
+// comes off at a few m/s, rolling friction as given), 10 GPa wall, seed 7.
+DispersionDef small_dispersion_def(int n_drug, double drug_rolling_friction = 0.0);
 
 // W = -integral of F_ne d delta along the attached branch from a0 (delta = 0) to a_min
 // (delta = -delta_C), by Simpson's rule on 20000 intervals of the contact radius.

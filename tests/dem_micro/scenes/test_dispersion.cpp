@@ -20,26 +20,7 @@ using test::hand_work_of_separation;
 
 constexpr double kPi = std::numbers::pi;
 
-// A small, soft, weakly adhesive unit so that the tests stay fast: 20 um carrier radius,
-// 1.5 um drug, Gamma_cd = 0.004 J/m^2 (drug near the far pole comes off at a few m/s).
-DispersionDef small_def(int n_drug) {
-  DispersionDef d;
-  d.drug.name = "drug";
-  d.drug.radius = 1.5e-6;
-  d.drug.density = 1500.0;
-  d.drug.material = Material{.youngs_modulus = 1e8, .poisson_ratio = 0.3, .restitution = 0.5, .sliding_friction = 0.5};
-  d.drug.work_of_adhesion = 0.004;
-  d.carrier = d.drug;
-  d.carrier.name = "carrier";
-  d.carrier.radius = 20e-6;
-  d.carrier.material.youngs_modulus = 1e9;
-  d.wall_material = Material{.youngs_modulus = 1e10, .poisson_ratio = 0.3, .restitution = 0.5, .sliding_friction = 0.5};
-  d.n_drug = n_drug;
-  d.seed = 7;
-  d.shell_thickness = 2e-6;
-  d.pull_fraction = 0.02;
-  return d;
-}
+DispersionDef small_def(int n_drug) { return test::small_dispersion_def(n_drug); }
 
 TEST(Dispersion, BuildingAttachesEveryDrugAndComesToRest) {
   DispersionDef d = small_def(40);

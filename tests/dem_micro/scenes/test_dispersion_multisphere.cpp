@@ -38,23 +38,9 @@ Species drug_species() {
   return s;
 }
 
-// The spherical-carrier unit of test_dispersion.cpp (20 um carrier, 1.5 um drug, Gamma 0.004),
-// with rolling friction: a drug in a crease otherwise keeps rocking and the unit never settles.
-DispersionDef small_def(int n_drug) {
-  DispersionDef d;
-  d.drug = drug_species();
-  d.drug.material.rolling_friction = 0.01;
-  d.carrier = d.drug;
-  d.carrier.name = "carrier";
-  d.carrier.radius = 20e-6;
-  d.carrier.material.youngs_modulus = 1e9;
-  d.wall_material = Material{.youngs_modulus = 1e10, .poisson_ratio = 0.3, .restitution = 0.5, .sliding_friction = 0.5};
-  d.n_drug = n_drug;
-  d.seed = 7;
-  d.shell_thickness = 2e-6;
-  d.pull_fraction = 0.02;
-  return d;
-}
+// The spherical-carrier unit of test_dispersion.cpp, with rolling friction: a drug in a crease
+// otherwise keeps rocking and the unit never settles.
+DispersionDef small_def(int n_drug) { return test::small_dispersion_def(n_drug, 0.01); }
 
 double sphere_mass(double rho, double r) { return rho * 4.0 / 3.0 * kPi * r * r * r; }
 
