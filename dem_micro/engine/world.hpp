@@ -278,6 +278,20 @@ class World {
         hi[a] = d[a] > hi[a] ? d[a] : hi[a];
       }
     }
+    void merge(const Displacements& o) {
+      max2 = o.max2 > max2 ? o.max2 : max2;
+      sum2 += o.sum2;
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = o.lo[a] < lo[a] ? o.lo[a] : lo[a];
+        hi[a] = o.hi[a] > hi[a] ? o.hi[a] : hi[a];
+      }
+    }
+    // Squared diagonal of the box the displacements span (infinite when there are none).
+    [[nodiscard]] double box2() const {
+      double b = 0.0;
+      for (int a = 0; a < 3; ++a) b += (hi[a] - lo[a]) * (hi[a] - lo[a]);
+      return b;
+    }
     static constexpr double kInf = std::numeric_limits<double>::infinity();
   };
   // Sub-sphere x, v, w from the body state; their displacements go to `moved` when given.

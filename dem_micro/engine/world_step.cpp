@@ -29,7 +29,6 @@
 namespace admix::dem {
 namespace {
 
-constexpr double kHuge = std::numeric_limits<double>::infinity();
 
 // One pair's wrench. Contact point c = x_i + (R_i - delta/2) n, lever arms r_i = (R_i - delta/2) n
 // and r_j = -(R_j - delta/2) n, so x_i + r_i = x_j + r_j and angular momentum is conserved.
@@ -398,16 +397,12 @@ void World::stage_integrate_first(StepContext& ctx) {
   const double h = 0.5 * ctx.dt;
   const double dt = ctx.dt;
   const std::size_t n = x_.size();
-  double max_d2 = 0.0;
-  double sum_d2 = 0.0;
-  double lo[3] = {kHuge, kHuge, kHuge};
-  double hi[3] = {-kHuge, -kHuge, -kHuge};
   if (vp_.size() != n) {
     vp_.resize(n);
     wp_.resize(n);
   }
   constexpr auto kSet = static_cast<std::uint8_t>(kVelocitySet | kSpinSet);
-  auto body = [&](std::size_t p, double& m, double& sum) {
+  auto body = [&](std::size_t p, Displacements& moved) {
     if (flags_[p] & kMember) return;  // moved with its body below
     const Vec3 dv = (h * inv_m_[p]) * f_[p];
     const Vec3 dw = (h * inv_i_[p]) * t_[p];
@@ -422,34 +417,21 @@ void World::stage_integrate_first(StepContext& ctx) {
     vp_[p] = (set & kVelocitySet) ? v_[p] : Vec3(v_[p] + dv);
     wp_[p] = (set & kSpinSet) ? w_[p] : Vec3(w_[p] + dw);
     x_[p] += dt * v_[p];
-    const Vec3 d = x_[p] - x_build_[p];
-    const double d2 = d.squaredNorm();
-    m = d2 > m ? d2 : m;
-    sum += d2;
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = d[a] < lo[a] ? d[a] : lo[a];
-      hi[a] = d[a] > hi[a] ? d[a] : hi[a];
-    }
+    moved.add(x_[p] - x_build_[p]);
   };
-  if (ctx.parallel) {
-#pragma omp parallel for schedule(static) num_threads(ctx.threads) reduction(max : max_d2, hi[:3]) \
-    reduction(+ : sum_d2) reduction(min : lo[:3])
-    for (std::size_t p = 0; p < n; ++p) body(p, max_d2, sum_d2);
-  } else {
-    for (std::size_t p = 0; p < n; ++p) body(p, max_d2, sum_d2);
-  }
   Displacements moved;
-  moved.max2 = max_d2;
-  moved.sum2 = sum_d2;
-  for (int a = 0; a < 3; ++a) {
-    moved.lo[a] = lo[a];
-    moved.hi[a] = hi[a];
+  if (ctx.parallel) {
+    // max, min and the finiteness sum do not depend on the order, so the rebuild test does not.
+#pragma omp declare reduction(merge : Displacements : omp_out.merge(omp_in)) initializer(omp_priv = Displacements{})
+#pragma omp parallel for schedule(static) num_threads(ctx.threads) reduction(merge : moved)
+    for (std::size_t p = 0; p < n; ++p) body(p, moved);
+  } else {
+    for (std::size_t p = 0; p < n; ++p) body(p, moved);
   }
   if (!bodies_.empty()) integrate_bodies_first(ctx, moved);
   ctx.max_displacement2 = moved.max2;
   ctx.displacement2_sum = moved.sum2;
-  ctx.displacement_box2 = 0.0;
-  for (int a = 0; a < 3; ++a) ctx.displacement_box2 += (moved.hi[a] - moved.lo[a]) * (moved.hi[a] - moved.lo[a]);  // inf when n = 0
+  ctx.displacement_box2 = moved.box2();
 }
 
 void World::stage_integrate_second(const StepContext& ctx) {
