@@ -309,6 +309,11 @@ class World {
   void stage_reduce(StepContext& ctx);
   void stage_integrate_first(StepContext& ctx);
   void stage_integrate_second(const StepContext& ctx);
+  void stage_kick_kick_drift(const StepContext& ctx, StepContext& next);
+  void kick_drift(std::size_t p, double h, double dt, Displacements& moved);
+  void size_predicted();
+  static void set_displacements(StepContext& ctx, const Displacements& moved);
+  [[noreturn]] void throw_velocity_error(const StepContext& ctx) const;
   void rebuild(StepContext& ctx);
   void wall_forces(std::size_t p, StepContext& ctx, double& max_delta);
   // Forces evaluated outside a step (initial state, evaluate_forces) see the velocities of now.

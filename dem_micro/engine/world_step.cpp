@@ -392,45 +392,75 @@ void World::stage_reduce(StepContext& ctx) {
   ctx.max_overlap = max_delta;
 }
 
+// The first half kick and the drift of particle p (sub-spheres move with their bodies).
+[[gnu::always_inline]] inline void World::kick_drift(std::size_t p, double h, double dt, Displacements& moved) {
+  constexpr auto kSet = static_cast<std::uint8_t>(kVelocitySet | kSpinSet);
+  if (flags_[p] & kMember) return;  // moved with its body
+  const Vec3 dv = (h * inv_m_[p]) * f_[p];
+  const Vec3 dw = (h * inv_i_[p]) * t_[p];
+  // A velocity set from outside since the last step (a driver prescribing the motion, as the
+  // quasi-static collide does each step) is the velocity of the whole step.
+  const std::uint8_t set = flags_[p] & kSet;
+  if (set) flags_[p] &= static_cast<std::uint8_t>(~kSet);
+  v_[p] += dv;
+  w_[p] += dw;
+  // Predicted v(t+dt) = v(t+dt/2) + dt/2 F(t)/m for the dashpots (file comment); for a
+  // prescribed velocity the dashpots see the drift's v(t+dt/2).
+  vp_[p] = (set & kVelocitySet) ? v_[p] : Vec3(v_[p] + dv);
+  wp_[p] = (set & kSpinSet) ? w_[p] : Vec3(w_[p] + dw);
+  x_[p] += dt * v_[p];
+  moved.add(x_[p] - x_build_[p]);
+}
+
+void World::size_predicted() {
+  if (vp_.size() != x_.size()) {
+    vp_.resize(x_.size());
+    wp_.resize(x_.size());
+  }
+}
+
+void World::set_displacements(StepContext& ctx, const Displacements& moved) {
+  ctx.max_displacement2 = moved.max2;
+  ctx.displacement2_sum = moved.sum2;
+  ctx.displacement_box2 = moved.box2();
+}
+
 void World::stage_integrate_first(StepContext& ctx) {
   const double h = 0.5 * ctx.dt;
   const double dt = ctx.dt;
   const std::size_t n = x_.size();
-  if (vp_.size() != n) {
-    vp_.resize(n);
-    wp_.resize(n);
-  }
-  constexpr auto kSet = static_cast<std::uint8_t>(kVelocitySet | kSpinSet);
-  auto body = [&](std::size_t p, Displacements& moved) {
-    if (flags_[p] & kMember) return;  // moved with its body below
-    const Vec3 dv = (h * inv_m_[p]) * f_[p];
-    const Vec3 dw = (h * inv_i_[p]) * t_[p];
-    // A velocity set from outside since the last step (a driver prescribing the motion, as the
-    // quasi-static collide does each step) is the velocity of the whole step.
-    const std::uint8_t set = flags_[p] & kSet;
-    if (set) flags_[p] &= static_cast<std::uint8_t>(~kSet);
-    v_[p] += dv;
-    w_[p] += dw;
-    // Predicted v(t+dt) = v(t+dt/2) + dt/2 F(t)/m for the dashpots (file comment); for a
-    // prescribed velocity the dashpots see the drift's v(t+dt/2).
-    vp_[p] = (set & kVelocitySet) ? v_[p] : Vec3(v_[p] + dv);
-    wp_[p] = (set & kSpinSet) ? w_[p] : Vec3(w_[p] + dw);
-    x_[p] += dt * v_[p];
-    moved.add(x_[p] - x_build_[p]);
-  };
+  size_predicted();
   Displacements moved;
   if (ctx.parallel) {
     // max, min and the finiteness sum do not depend on the order, so the rebuild test does not.
 #pragma omp declare reduction(merge : Displacements : omp_out.merge(omp_in)) initializer(omp_priv = Displacements{})
 #pragma omp parallel for schedule(static) num_threads(ctx.threads) reduction(merge : moved)
-    for (std::size_t p = 0; p < n; ++p) body(p, moved);
+    for (std::size_t p = 0; p < n; ++p) kick_drift(p, h, dt, moved);
   } else {
-    for (std::size_t p = 0; p < n; ++p) body(p, moved);
+    for (std::size_t p = 0; p < n; ++p) kick_drift(p, h, dt, moved);
   }
   if (!bodies_.empty()) integrate_bodies_first(ctx, moved);
-  ctx.max_displacement2 = moved.max2;
-  ctx.displacement2_sum = moved.sum2;
-  ctx.displacement_box2 = moved.box2();
+  set_displacements(ctx, moved);
+}
+
+// The second half kick of this step and the first half kick and drift of the next in one pass
+// over the particles (serial path, no bodies): the force is the same for both halves, and the
+// operations are those of stage_integrate_second then stage_integrate_first, so the bits are too.
+void World::stage_kick_kick_drift(const StepContext& ctx, StepContext& next) {
+  const double h = 0.5 * ctx.dt;
+  const double dt = next.dt;
+  const std::size_t n = x_.size();
+  size_predicted();
+  double sum = 0.0;
+  Displacements moved;
+  for (std::size_t p = 0; p < n; ++p) {
+    v_[p] += (h * inv_m_[p]) * f_[p];
+    w_[p] += (h * inv_i_[p]) * t_[p];
+    sum += v_[p].sum() + w_[p].sum();
+    kick_drift(p, h, dt, moved);
+  }
+  if (!std::isfinite(sum)) throw_velocity_error(ctx);
+  set_displacements(next, moved);
 }
 
 void World::stage_integrate_second(const StepContext& ctx) {
@@ -450,15 +480,21 @@ void World::stage_integrate_second(const StepContext& ctx) {
   } else {
     for (std::size_t p = 0; p < n; ++p) sum += body(p);
   }
-  if (!std::isfinite(sum)) {
-    for (std::size_t p = 0; p < n; ++p) {
-      if (v_[p].allFinite() && w_[p].allFinite()) continue;
-      std::ostringstream os;
-      os << "step " << ctx.step << ": particle " << p << " has a non-finite velocity or spin";
-      throw SimulationError(SimulationError::Kind::NonFinite, ctx.step, static_cast<int>(p), -1, -1, os.str());
-    }
-  }
+  if (!std::isfinite(sum)) throw_velocity_error(ctx);
   if (!bodies_.empty()) integrate_bodies_second(ctx);
+}
+
+void World::throw_velocity_error(const StepContext& ctx) const {
+  for (std::size_t p = 0; p < x_.size(); ++p) {
+    if (v_[p].allFinite() && w_[p].allFinite()) continue;
+    std::ostringstream os;
+    os << "step " << ctx.step << ": particle " << p << " has a non-finite velocity or spin";
+    throw SimulationError(SimulationError::Kind::NonFinite, ctx.step, static_cast<int>(p), -1, -1, os.str());
+  }
+  // Every velocity finite but their sum is not: some are near the largest double.
+  std::ostringstream os;
+  os << "step " << ctx.step << ": velocities beyond the range of double (runaway)";
+  throw SimulationError(SimulationError::Kind::NonFinite, ctx.step, -1, -1, -1, os.str());
 }
 
 void World::current_velocities_as_predicted() {
@@ -483,18 +519,30 @@ void World::evaluate_forces() {
 
 void World::run(std::int64_t n_steps) {
   const auto t0 = std::chrono::steady_clock::now();
+  // Between two steps of one run nothing outside changes the state, so the second half kick of a
+  // step and the first half of the next are one pass (stage_kick_kick_drift); `next` then already
+  // holds the next step's displacements.
+  const bool fuse = !uses_parallel_path() && bodies_.empty();
+  bool drifted = false;
+  StepContext next;
   for (std::int64_t s = 0; s < n_steps; ++s) {
     StepContext ctx = make_context();
-    if (!forces_valid_) {
-      // Forces at the current time, before the first half kick: the velocities are those of now.
-      current_velocities_as_predicted();
-      stage_detect(ctx);
-      stage_contact_forces(ctx);
-      stage_reduce(ctx);
-      if (!bodies_.empty()) stage_reduce_bodies(ctx);
-      forces_valid_ = true;
+    if (drifted) {
+      ctx.max_displacement2 = next.max_displacement2;
+      ctx.displacement2_sum = next.displacement2_sum;
+      ctx.displacement_box2 = next.displacement_box2;
+    } else {
+      if (!forces_valid_) {
+        // Forces at the current time, before the first half kick: the velocities are those of now.
+        current_velocities_as_predicted();
+        stage_detect(ctx);
+        stage_contact_forces(ctx);
+        stage_reduce(ctx);
+        if (!bodies_.empty()) stage_reduce_bodies(ctx);
+        forces_valid_ = true;
+      }
+      stage_integrate_first(ctx);
     }
-    stage_integrate_first(ctx);
     time_ += dt_;
     ctx.time = time_;
     for (std::size_t wi = 0; wi < def_.walls.size(); ++wi) wall_now_[wi] = wall_state(def_.walls[wi], time_);
@@ -502,7 +550,13 @@ void World::run(std::int64_t n_steps) {
     stage_contact_forces(ctx);
     stage_reduce(ctx);
     if (!bodies_.empty()) stage_reduce_bodies(ctx);
-    stage_integrate_second(ctx);
+    drifted = fuse && s + 1 < n_steps;
+    if (drifted) {
+      next.dt = ctx.dt;
+      stage_kick_kick_drift(ctx, next);
+    } else {
+      stage_integrate_second(ctx);
+    }
     max_overlap_step_ = ctx.max_overlap;
     if (ctx.max_overlap > max_overlap_peak_) max_overlap_peak_ = ctx.max_overlap;
     ++step_;
