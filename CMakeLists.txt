@@ -10,7 +10,8 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 # No -ffast-math: bit-identical results across thread counts and NaN checks need IEEE semantics.
-set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+# -fno-math-errno only drops errno (never read here), so sqrt is one instruction with no branch.
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG -fno-math-errno")
 
 option(ADMIX_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(ADMIX_NATIVE "Tune for the build machine (-march=native)" OFF)

@@ -15,7 +15,10 @@
 # Environment: BUILD_DIR (default build-bench), OUT_DIR (default /tmp/admix_impact_bench),
 #              LAMMPS_BOUND (m: shrink-wrapped box, the default; f: fixed box wide enough for the
 #              whole run, very slow in this LAMMPS version, see BENCHMARKS.md),
-#              LAMMPS_NEIGH (bin, the default and the faster here; multi: per-type bins).
+#              LAMMPS_NEIGH (bin, the default and the faster here; multi: per-type bins),
+#              REPS (alternating runs of both codes, default 3; rates are medians),
+#              SKIN (Verlet skin of both codes in m, default 2.5e-7 as the configs),
+#              WATCH (admix's watch shell in m; default: the engine's automatic 3 x skin).
 # Throughput is given per wall second (as LAMMPS's loop time) and per CPU second of the impact
 # phase (LAMMPS: its "% CPU use" times the loop time; admix: the thread's CPU clock), since on a
 # shared machine other processes take cores; the ratio uses CPU seconds.
@@ -26,6 +29,9 @@ BUILD_DIR="${BUILD_DIR:-$ROOT/build-bench}"
 OUT_DIR="${OUT_DIR:-/tmp/admix_impact_bench}"
 LAMMPS_BOUND="${LAMMPS_BOUND:-m}"
 LAMMPS_NEIGH="${LAMMPS_NEIGH:-bin}"
+REPS="${REPS:-3}"
+SKIN="${SKIN:-2.5e-7}"
+WATCH="${WATCH:-}"
 SCENES=("$@")
 [ ${#SCENES[@]} -eq 0 ] && SCENES=(478 3912)
 PY=/usr/bin/python3
@@ -80,35 +86,47 @@ for n in "${SCENES[@]}"; do
   D="$OUT_DIR/$n"; mkdir -p "$D"
   # Smallest box holding agglomerate and target at the start; shrink-wrapping grows it.
   L=$($PY -c "print(2*$R + 2*50e-6 + 2e-6)")
-  LARGS=(-var R_agg "$R" -var outdir "$D" -var bound "$LAMMPS_BOUND" -var nstyle "$LAMMPS_NEIGH")
+  LARGS=(-var R_agg "$R" -var outdir "$D" -var bound "$LAMMPS_BOUND" -var nstyle "$LAMMPS_NEIGH" -var skin "$SKIN")
+  ASET=(--set "impact.skin=$SKIN")
+  [ -n "$WATCH" ] && ASET+=(--set "impact.watch_shell=$WATCH")
   [ "$LAMMPS_BOUND" = m ] && LARGS+=(-var L "$L")
 
-  echo "== LAMMPS, scene $n (box $LAMMPS_BOUND)"
-  ( cd "$D" && /usr/bin/time -v lmp -in "$ROOT/bench/dem/lammps/in.impact" "${LARGS[@]}" -log "$D/log.lammps" \
-      > "$D/lammps.out" 2> "$D/lammps.time" )
-  l_loop=$(grep "^Loop time of" "$D/lammps.out" | tail -1 | awk '{print $4}')
-  l_n=$(awk '/^ADMIX_BENCH impact/ {print $4}' "$D/lammps.out")
-  l_steps=$(awk '/^ADMIX_BENCH impact/ {print $6}' "$D/lammps.out")
-  l_pct=$(grep "% CPU use" "$D/lammps.out" | tail -1 | awk '{sub("%", "", $1); print $1}')
-  l_rate=$($PY -c "print($l_n * $l_steps / $l_loop)")
-  l_cpu_rate=$($PY -c "print($l_n * $l_steps / ($l_loop * $l_pct / 100.0))")
+  # REPS alternating runs of the two codes; rates are medians over them (the machine is shared),
+  # metrics and memory from the last run (the runs are deterministic).
+  l_rates=(); l_cpu_rates=(); a_rates=(); a_cpu_rates=(); ratios=()
+  for rep in $(seq "$REPS"); do
+    echo "== LAMMPS, scene $n (box $LAMMPS_BOUND, skin $SKIN m), run $rep of $REPS"
+    ( cd "$D" && /usr/bin/time -v lmp -in "$ROOT/bench/dem/lammps/in.impact" "${LARGS[@]}" -log "$D/log.lammps" \
+        > "$D/lammps.out" 2> "$D/lammps.time" )
+    l_loop=$(grep "^Loop time of" "$D/lammps.out" | tail -1 | awk '{print $4}')
+    l_n=$(awk '/^ADMIX_BENCH impact/ {print $4}' "$D/lammps.out")
+    l_steps=$(awk '/^ADMIX_BENCH impact/ {print $6}' "$D/lammps.out")
+    l_pct=$(grep "% CPU use" "$D/lammps.out" | tail -1 | awk '{sub("%", "", $1); print $1}')
+    l_rates+=("$($PY -c "print($l_n * $l_steps / $l_loop)")")
+    l_cpu_rates+=("$($PY -c "print($l_n * $l_steps / ($l_loop * $l_pct / 100.0))")")
+    echo "== admix, scene $n (skin $SKIN m, watch shell ${WATCH:-auto}), run $rep of $REPS"
+    ( cd "$D" && /usr/bin/time -v "$BUILD_DIR/admix" impact "$ROOT/configs/bench/impact_$n.toml" --threads 1 --json -q \
+        "${ASET[@]}" -o "$D/admix_$n.h5" > "$D/admix.json" 2> "$D/admix.time" )
+    a_rates+=("$(json_field "$D/admix.json" particle_steps_per_s)")
+    a_cpu_rates+=("$(json_field "$D/admix.json" particle_steps_per_cpu_s)")
+    ratios+=("$($PY -c "print(${a_cpu_rates[-1]} / ${l_cpu_rates[-1]})")")
+    echo "   LAMMPS ${l_cpu_rates[-1]}  admix ${a_cpu_rates[-1]}  per CPU-s, ratio ${ratios[-1]}"
+  done
+  median() { $PY -c "import statistics,sys; print(statistics.median(float(x) for x in sys.argv[1:]))" "$@"; }
+  l_rate=$(median "${l_rates[@]}"); l_cpu_rate=$(median "${l_cpu_rates[@]}")
+  a_rate=$(median "${a_rates[@]}"); a_cpu_rate=$(median "${a_cpu_rates[@]}")
   l_mem=$(peak_mb "$D/lammps.time")
   l_builds=$(grep "Neighbor list builds" "$D/lammps.out" | tail -1 | awk '{print $5}')
   "$OUT_DIR/dump_metrics" "$D/lammps_start.dump" "$D/lammps_final.dump" $E $NU $GAMMA lammps > "$D/lammps_metrics.json"
   "$OUT_DIR/dump_metrics" "$D/lammps_start.dump" "$D/lammps_final.dump" $E $NU $GAMMA admix > "$D/lammps_metrics_admixgap.json"
-
-  echo "== admix, scene $n"
-  ( cd "$D" && /usr/bin/time -v "$BUILD_DIR/admix" impact "$ROOT/configs/bench/impact_$n.toml" --threads 1 --json -q \
-      -o "$D/admix_$n.h5" > "$D/admix.json" 2> "$D/admix.time" )
-  a_rate=$(json_field "$D/admix.json" particle_steps_per_s)
-  a_cpu_rate=$(json_field "$D/admix.json" particle_steps_per_cpu_s)
   a_n=$(json_field "$D/admix.json" n_primaries)
   a_mem=$(peak_mb "$D/admix.time")
   h5_to_dumps "$D/admix_$n.h5" "$D/admix_start.dump" "$D/admix_final.dump"
   "$OUT_DIR/dump_metrics" "$D/admix_start.dump" "$D/admix_final.dump" $E $NU $GAMMA admix > "$D/admix_metrics.json"
   "$OUT_DIR/dump_metrics" "$D/admix_start.dump" "$D/admix_final.dump" $E $NU $GAMMA lammps > "$D/admix_metrics_lammpsgap.json"
+  echo "   ratios of the runs: ${ratios[*]}; LAMMPS neighbour list builds: $l_builds"
 
-  ratio=$($PY -c "print('%.2f' % ($a_cpu_rate / $l_cpu_rate))")
+  ratio=$($PY -c "print('%.2f' % ($a_cpu_rate / $l_cpu_rate))")  # ratio of the medians
   TABLE+=("$($PY - "$n" "$l_n" "$a_n" "$l_rate" "$a_rate" "$ratio" "$l_mem" "$a_mem" "$l_cpu_rate" "$a_cpu_rate" "$D" << 'PYEOF'
 import json, sys
 n, ln, an, lr, ar, ratio, lm, am, lc, ac, d = sys.argv[1:12]
@@ -127,7 +145,8 @@ PYEOF
 done
 
 echo
-echo "Impact phase, one thread each; $(date -u +%F), $(uname -n), LAMMPS box $LAMMPS_BOUND, neighbor $LAMMPS_NEIGH"
+echo "Impact phase, one thread each; $(date -u +%F), $(uname -n), LAMMPS box $LAMMPS_BOUND, neighbor $LAMMPS_NEIGH,"
+echo "skin $SKIN m, admix watch shell ${WATCH:-auto}; medians of $REPS alternating runs"
 echo "metrics from dumps with the code's own break gap (other code's gap in parentheses); [admix contact list]"
 echo "| primaries | code | N | particle-steps/s (wall) | particle-steps/CPU-s | admix/LAMMPS (CPU) | peak RSS MB | damage ratio | capture ratio | largest fragment | fragments | C_0 |"
 echo "|---|---|---|---|---|---|---|---|---|---|---|---|"

@@ -136,7 +136,10 @@ void NeighborList::build(const NeighborInput& in) {
     g.members.clear();
     g.h = 0.0;
   }
-  for (std::size_t l = 0; l < grids_.size(); ++l) grids_[l].h = 2.0 * level_rmax_[l] + skin;
+  for (std::size_t l = 0; l < grids_.size(); ++l) grids_[l].h = 2.0 * level_rmax_[l] + skin + in.shell;
+  shell_i.clear();
+  shell_j.clear();
+  shell_gap.clear();
   for (std::size_t p = 0; p < n; ++p) {
     if (in.flags[p] & kRemoved) continue;
     const int l = level_of(in.radius[p]);
@@ -178,8 +181,16 @@ void NeighborList::build(const NeighborInput& in) {
       const auto ju = static_cast<std::size_t>(j);
       if (frozen_p && (in.flags[ju] & kFrozen)) return;
       if (body_p >= 0 && in.body[ju] == body_p) return;
-      const double cut = rp + in.radius[ju] + skin;
-      if ((in.position[ju] - xp).squaredNorm() < cut * cut) cand.push_back(j);
+      const double rs = rp + in.radius[ju];
+      const double cut = rs + skin;
+      const double d2 = (in.position[ju] - xp).squaredNorm();
+      if (d2 < cut * cut) {
+        cand.push_back(j);
+      } else if (d2 < (cut + in.shell) * (cut + in.shell)) {
+        shell_i.push_back(static_cast<int>(p));
+        shell_j.push_back(j);
+        shell_gap.push_back(std::sqrt(d2) - rs);
+      }
     };
     for (std::size_t l = static_cast<std::size_t>(lp); l < grids_.size(); ++l) {
       const Grid& g = grids_[l];

@@ -37,6 +37,7 @@ struct NeighborInput {
   std::span<const std::uint8_t> flags;
   double skin = 0.0;
   std::span<const int> body;  // per particle its rigid body (-1: none); empty: no bodies. Pairs within one body are not listed.
+  double shell = 0.0;         // pairs with a gap in [skin, skin + shell) go to the watch list (shell_i, shell_j, shell_gap)
 };
 
 class NeighborList {
@@ -53,6 +54,11 @@ class NeighborList {
   std::vector<int> owner;
   std::vector<int> partner;
   std::vector<ContactHistory> history;
+
+  // Watched pairs: gap (surface distance) in [skin, skin + shell) at the build, not in the list.
+  std::vector<int> shell_i;
+  std::vector<int> shell_j;
+  std::vector<double> shell_gap;
 
   // Incidence of each particle in ascending pair order (entry = 2 k + role, role 0 = owner,
   // 1 = partner); built on demand for the deterministic parallel reduction.

@@ -90,9 +90,13 @@ World::World(WorldDef def) : def_(std::move(def)) {
        << " m";
     throw std::invalid_argument(os.str());
   }
+  // Watch shell: 3 skins by default, so a list of the given skin (the pairs evaluated each step)
+  // lasts about as long as one of four skins (BENCHMARKS.md, engine throughput).
+  shell_ = o.watch_shell < 0.0 ? 3.0 * skin_ : o.watch_shell;
+  if (!std::isfinite(shell_)) throw std::invalid_argument("world: watch shell must be finite");
   std::vector<double> radii;
   for (const Species& s : species) radii.push_back(s.radius);
-  list_.set_levels(radii, skin_);
+  list_.set_levels(radii, skin_ + shell_);
 
   threads_ = o.threads > 0 ? o.threads : omp_get_max_threads();
   if (o.domain && !(o.domain->lo.array() < o.domain->hi.array()).all())

@@ -39,6 +39,10 @@ struct WorldOptions {
   double dt = 0.0;                  // s; 0 = dt_fraction x the Rayleigh time; above the Rayleigh time: error
   double dt_fraction = 0.2;         // of the Rayleigh time, in (0, 1]
   double skin = 0.0;                // m; 0 = automatic (0.4 R_min, at least 2 delta_C); must exceed every delta_C
+  // m; pairs whose gap at a rebuild is in [skin, skin + watch_shell) are watched with their own
+  // gap, so the list is rebuilt only when one of them may close or displacements exceed the whole
+  // watch distance (world_step.cpp, stage_detect); < 0 = automatic (3 x skin), 0 = none.
+  double watch_shell = -1.0;
   double max_overlap_fraction = 0.5;  // delta > this x R* stops the run (runaway overlap)
   std::optional<Vec3> gravity;      // m/s^2; none unless a scene asks
   std::optional<Domain> domain;     // none: unbounded
@@ -205,6 +209,7 @@ class World {
   [[nodiscard]] double time() const { return time_; }
   [[nodiscard]] std::int64_t step_count() const { return step_; }
   [[nodiscard]] double skin() const { return skin_; }
+  [[nodiscard]] double watch_shell() const { return shell_; }
   void step();
   void run(std::int64_t n_steps);
   // Forces, torques and contact observables at the current state, without a step (for the
@@ -305,6 +310,7 @@ class World {
 
   StepContext make_context() const;
   void stage_detect(StepContext& ctx);
+  [[nodiscard]] bool list_still_valid(const StepContext& ctx) const;
   void stage_contact_forces(StepContext& ctx);
   void stage_reduce(StepContext& ctx);
   void stage_integrate_first(StepContext& ctx);
@@ -324,6 +330,7 @@ class World {
   double dt_ = 0.0;
   double dt_rayleigh_ = 0.0;
   double skin_ = 0.0;
+  double shell_ = 0.0;
   int threads_ = 1;
   double time_ = 0.0;
   std::int64_t step_ = 0;

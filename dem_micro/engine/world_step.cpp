@@ -114,7 +114,8 @@ StepContext World::make_context() const {
 }
 
 void World::rebuild(StepContext& ctx) {
-  list_.build(NeighborInput{x_, r_, flags_, skin_, bodies_.empty() ? std::span<const int>{} : std::span<const int>(body_of_)});
+  list_.build(NeighborInput{x_, r_, flags_, skin_, bodies_.empty() ? std::span<const int>{} : std::span<const int>(body_of_),
+                            shell_});
   if (ctx.parallel) list_.build_incidence(x_.size());
   x_build_ = x_;
   const std::size_t np = list_.size();
@@ -144,6 +145,7 @@ void World::stage_detect(StepContext& ctx) {
   // "box diagonal <= skin", which also holds while everything drifts together (an agglomerate
   // flying at a target rebuilds half as often). Either bound suffices, so both are tried.
   bool need = list_dirty_ || !(ctx.max_displacement2 <= half_skin2 || ctx.displacement_box2 <= skin_ * skin_);
+  if (need && !list_dirty_ && shell_ > 0.0) need = !list_still_valid(ctx);
   if (!std::isfinite(ctx.displacement2_sum) || need) {
     for (std::size_t p = 0; p < n; ++p) {
       if (x_[p].allFinite()) continue;
@@ -181,6 +183,25 @@ void World::stage_detect(StepContext& ctx) {
     }
   }
   if (need) rebuild(ctx);
+}
+
+// The list (pairs with a gap below the skin at the last rebuild) still holds every pair that can
+// touch: a pair whose gap g was in [skin, skin + shell) is watched, and stays apart while
+// |d_i - d_j| < g; every other unlisted pair had g >= skin + shell = W, and |d_i - d_j| <= 2 max|d|
+// and <= the displacement box diagonal (the bounds of stage_detect), so either bound below W
+// suffices. NaN fails every comparison (rebuild, and stage_detect's checks).
+bool World::list_still_valid(const StepContext& ctx) const {
+  const double W = skin_ + shell_;
+  if (!(ctx.max_displacement2 < 0.25 * W * W || ctx.displacement_box2 < W * W)) return false;
+  const std::size_t ns = list_.shell_i.size();
+  for (std::size_t s = 0; s < ns; ++s) {
+    const auto i = u(list_.shell_i[s]);
+    const auto j = u(list_.shell_j[s]);
+    const Vec3 dd = (x_[i] - x_build_[i]) - (x_[j] - x_build_[j]);
+    const double g = list_.shell_gap[s];
+    if (!(dd.squaredNorm() < g * g)) return false;
+  }
+  return true;
 }
 
 void World::throw_pair_error(std::size_t k, const StepContext& ctx) const {

@@ -201,6 +201,7 @@ Agglomerate build_agglomerate(const AgglomerateDef& def, const AgglomerateProgre
   wd.options.dt = def.dt;
   wd.options.dt_fraction = def.dt_fraction;
   wd.options.skin = def.skin;
+  wd.options.watch_shell = def.watch_shell;
   wd.options.threads = 1;
   World world(std::move(wd));
   for (const auto& x : x0) world.add_sphere(SphereDef{.species = 0, .position = x});

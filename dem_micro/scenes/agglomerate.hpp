@@ -44,6 +44,7 @@ struct AgglomerateDef {
   double dt = 0.0;
   double dt_fraction = 0.2;
   double skin = 0.0;
+  double watch_shell = -1.0;  // m; < 0: the engine's (WorldOptions::watch_shell)
   // Steadiness: every check_interval steps, R_g, phi and Z are compared with the previous check.
   // The pull phase ends when their relative changes are below steady_tolerance twice in a row.
   // Then the pull is removed and the agglomerate relaxes for relax_steps; with settle, it goes

@@ -96,6 +96,7 @@ struct DispersionDef {
   double dt = 0.0;  // 0: dt_fraction x the Rayleigh time
   double dt_fraction = 0.2;
   double skin = 0.0;
+  double watch_shell = -1.0;  // m; < 0: the engine's (WorldOptions::watch_shell)
 };
 
 struct ParticleState {

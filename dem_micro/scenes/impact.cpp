@@ -147,6 +147,7 @@ ImpactOutcome run_impact(const Agglomerate& agg, const ImpactDef& def, int speed
   wd.options.dt = def.dt;
   wd.options.dt_fraction = def.dt_fraction;
   wd.options.skin = def.skin;
+  wd.options.watch_shell = def.watch_shell;
   wd.options.threads = 1;
   World world(std::move(wd));
 

@@ -75,6 +75,7 @@ struct ImpactDef {
   double dt = 0.0;
   double dt_fraction = 0.2;
   double skin = 0.0;
+  double watch_shell = -1.0;  // m; < 0: the engine's (WorldOptions::watch_shell)
   // End of an impact: with fixed_steps > 0, exactly that many steps (benchmarks). Otherwise
   // every check_interval steps the contact state (drug-drug contacts, captured primaries,
   // fragment count) is compared with the previous check; after stable_checks unchanged checks

@@ -123,6 +123,8 @@ void add_time_step_keys(config::Schema& s, const std::string& prefix, double dt_
             .min_exclusive = true, .doc = "time step as a fraction of the Rayleigh time"});
   s.add(Key{.path = prefix + ".skin", .type = Type::Real, .unit = "m", .optional = true, .min = 0.0,
             .min_exclusive = true, .doc = "Verlet skin (default: the engine's, above delta_C)"});
+  s.add(Key{.path = prefix + ".watch_shell", .type = Type::Real, .unit = "m", .optional = true, .min = 0.0,
+            .doc = "pairs this far beyond the skin are watched, so the list lasts longer (default: 3 skins; 0: none)"});
 }
 
 void add_carrier_set_keys(config::Schema& s, const std::string& what) {

@@ -19,15 +19,17 @@ namespace admix::pipeline {
 void add_species_keys(config::Schema& s, const std::string& prefix, double radius, const std::string& what);
 dem::Species read_species(const config::Config& c, const std::string& prefix);
 
-// <prefix>.dt, <prefix>.dt_fraction (default `dt_fraction`) and <prefix>.skin of one scene's
-// World, and their reader into any scene definition with fields dt, dt_fraction, skin (0: the
-// engine's default for dt and skin).
+// <prefix>.dt, <prefix>.dt_fraction (default `dt_fraction`), <prefix>.skin and
+// <prefix>.watch_shell of one scene's World, and their reader into any scene definition with
+// fields dt, dt_fraction, skin (0: the engine's default for dt and skin), watch_shell (< 0: the
+// engine's).
 void add_time_step_keys(config::Schema& s, const std::string& prefix, double dt_fraction);
 template <class Def>
 void read_time_step(const config::Config& c, const std::string& prefix, Def& d) {
   if (c.has(prefix + ".dt")) d.dt = c.real(prefix + ".dt");
   d.dt_fraction = c.real(prefix + ".dt_fraction");
   if (c.has(prefix + ".skin")) d.skin = c.real(prefix + ".skin");
+  if (c.has(prefix + ".watch_shell")) d.watch_shell = c.real(prefix + ".watch_shell");
 }
 
 // [primary] and [agglomerate].

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <numbers>
 
 namespace admix::dem {
@@ -217,6 +218,7 @@ TEST(NeighborList, CommonDriftRebuildsOncePerSkinAndMissesNothing) {
     WorldDef def;
     def.species = {primary(0.0, 1.0)};
     def.options.skin = skin;
+    def.options.watch_shell = 0.0;  // the displacement bounds alone
     World w(def);
     const double v = 1.0;
     if (with_target) w.add_sphere(SphereDef{.species = 0, .position = Vec3::Zero(), .frozen = true});
@@ -238,6 +240,66 @@ TEST(NeighborList, CommonDriftRebuildsOncePerSkinAndMissesNothing) {
   // One build at the start, then one per skin of travel (the displacement box spans 0 .. travel).
   EXPECT_NEAR(static_cast<double>(target), 1.0 + std::floor(travel / skin), 1.0) << "travel " << travel;
   EXPECT_GT(v_after, 0.9);  // the contact with the frozen target was found: it rebounded
+}
+
+TEST(NeighborList, WatchedPairRebuildsWhenItsOwnGapMayClose) {
+  // A sphere flies at a frozen one from a gap inside the watch shell (skin < gap < skin + shell).
+  // Only the watched pair's own gap can trigger the rebuild in time: the displacement box is
+  // |d| of the moving sphere alone and stays below skin + shell until well after the touch.
+  const double skin = 1e-7;
+  const double shell = 9e-7;
+  const double gap = 4e-7;
+  const double v = 1.0;
+  WorldDef def;
+  def.species = {primary(0.0, 1.0)};
+  def.options.skin = skin;
+  def.options.watch_shell = shell;
+  World w(def);
+  w.add_sphere(SphereDef{.species = 0, .position = Vec3::Zero(), .frozen = true});
+  w.add_sphere(SphereDef{.species = 0, .position = Vec3(5e-6 + gap, 0.0, 0.0), .velocity = Vec3(-v, 0, 0)});
+  EXPECT_DOUBLE_EQ(w.watch_shell(), shell);
+  const double dt = w.dt();
+  const auto close = static_cast<std::int64_t>(std::ceil(gap / (v * dt)));  // steps until the gap would close
+  w.run(close - 2);
+  EXPECT_EQ(w.stats().rebuilds, 1) << "rebuilt before the watched gap could close";
+  w.run(4);
+  EXPECT_EQ(w.stats().rebuilds, 2) << "the watched pair did not trigger its rebuild";
+  w.run(close);
+  EXPECT_GT(w.velocity(1).x(), 0.9 * v);  // the contact was found: it rebounded (Hertz, e = 1)
+}
+
+// A Hertz gas with gaps inside the watch shell and relative speeds of 2 m/s: many watched pairs
+// close and open. Its trajectory must be the same bits as with a rebuild every step, with far
+// fewer rebuilds than without the shell.
+std::vector<Vec3> run_gas(double shell, bool rebuild_every_step, std::int64_t* rebuilds, double* peak) {
+  WorldDef def;
+  def.species = {primary(0.0, 0.9, 0.3, 0.02)};
+  def.options.skin = 1e-7;
+  def.options.watch_shell = shell;
+  World w(def);
+  test::add_block(w, 0, 5, 5e-6 + 3e-7, 0.02, 1.0, 29);
+  for (int k = 0; k < 4000; ++k) {
+    if (rebuild_every_step) w.request_rebuild();
+    w.step();
+  }
+  *rebuilds = w.stats().rebuilds;
+  *peak = w.max_overlap_peak();
+  std::vector<Vec3> out(w.positions().begin(), w.positions().end());
+  out.insert(out.end(), w.omegas().begin(), w.omegas().end());
+  return out;
+}
+
+TEST(NeighborList, WatchShellMissesNoContactInAGas) {
+  std::int64_t r_shell = 0, r_none = 0, r_every = 0;
+  double peak_shell = 0.0, peak_none = 0.0, peak_every = 0.0;
+  const std::vector<Vec3> a = run_gas(7e-7, false, &r_shell, &peak_shell);
+  const std::vector<Vec3> b = run_gas(0.0, false, &r_none, &peak_none);
+  const std::vector<Vec3> c = run_gas(0.0, true, &r_every, &peak_every);
+  EXPECT_GT(peak_every, 1e-9);  // contacts formed
+  ASSERT_EQ(a.size(), c.size());
+  EXPECT_EQ(std::memcmp(a.data(), c.data(), a.size() * sizeof(Vec3)), 0);
+  EXPECT_EQ(std::memcmp(b.data(), c.data(), b.size() * sizeof(Vec3)), 0);
+  EXPECT_LT(2 * r_shell, r_none) << "shell " << r_shell << " none " << r_none;
 }
 
 }  // namespace
