@@ -4,6 +4,7 @@
 #include "dem_micro/engine/neighbor_list.hpp"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <limits>
@@ -14,12 +15,8 @@ namespace {
 
 constexpr int kDirectMax = 8;                 // levels with at most this many members are scanned directly
 constexpr std::int64_t kMaxDim = (1 << 21) - 1;  // cell coordinates are packed in 21 bits each
-constexpr std::uint64_t kHashMul = 0x9E3779B97F4A7C15ull;
-
-std::uint64_t pack(std::int64_t ix, std::int64_t iy, std::int64_t iz) {
-  return static_cast<std::uint64_t>(ix) | (static_cast<std::uint64_t>(iy) << 21) |
-         (static_cast<std::uint64_t>(iz) << 42);
-}
+constexpr std::uint64_t kHashMul = 0x9E3779B97F4A7C15ull;  // Fibonacci hashing (Knuth, TAOCP 3, 6.4)
+constexpr int kRadix = 256;                                  // digits of the cell-key sort
 
 }  // namespace
 
@@ -50,15 +47,13 @@ int NeighborList::level_of(double r) const {
   throw std::invalid_argument("neighbour list: a particle radius is larger than every species radius");
 }
 
-void NeighborList::build_grid(Grid& g, const NeighborInput& in) const {
-  g.keys.clear();
-  g.start.clear();
-  g.count.clear();
-  g.direct = static_cast<int>(g.members.size()) <= kDirectMax;
-  if (g.direct || g.members.empty()) {
-    g.direct = true;
-    return;
-  }
+void NeighborList::build_grid(Grid& g, const NeighborInput& in) {
+  g.cell_x.clear();
+  g.cell_start.clear();
+  g.rows.clear();
+  const std::size_t m = g.members.size();
+  g.direct = static_cast<int>(m) <= kDirectMax;
+  if (g.direct) return;
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity());
   Vec3 hi = -lo;
   for (int p : g.members) {
@@ -73,56 +68,101 @@ void NeighborList::build_grid(Grid& g, const NeighborInput& in) const {
   g.h = h;
   g.origin = lo;
   for (int a = 0; a < 3; ++a) g.dims[a] = static_cast<std::int64_t>(std::floor(extent[a] / h)) + 1;
+  // Keys as narrow as the box allows (at most 63 bits), ordered by (z, y, x): the fewer the bits,
+  // the fewer the radix passes.
+  g.x_bits = static_cast<int>(std::bit_width(static_cast<std::uint64_t>(g.dims[0] - 1)));
+  g.y_bits = static_cast<int>(std::bit_width(static_cast<std::uint64_t>(g.dims[1] - 1)));
+  const int bits = g.x_bits + g.y_bits + static_cast<int>(std::bit_width(static_cast<std::uint64_t>(g.dims[2] - 1)));
+  const int z_shift = g.x_bits + g.y_bits;
 
-  // Sort members by packed cell key, then hash the runs.
-  std::vector<std::pair<std::uint64_t, int>> keyed;
-  keyed.reserve(g.members.size());
-  for (int p : g.members) {
+  for (int b = 0; b < 2; ++b) {
+    sort_key_[b].resize(m);
+    sort_index_[b].resize(m);
+  }
+  for (std::size_t a = 0; a < m; ++a) {
+    const int p = g.members[a];
     const Vec3 c = (in.position[static_cast<std::size_t>(p)] - g.origin) / h;
     const auto ix = std::min<std::int64_t>(static_cast<std::int64_t>(c.x()), g.dims[0] - 1);
     const auto iy = std::min<std::int64_t>(static_cast<std::int64_t>(c.y()), g.dims[1] - 1);
     const auto iz = std::min<std::int64_t>(static_cast<std::int64_t>(c.z()), g.dims[2] - 1);
-    keyed.emplace_back(pack(ix, iy, iz), p);
+    sort_key_[0][a] = static_cast<std::uint64_t>(ix) | (static_cast<std::uint64_t>(iy) << g.x_bits) |
+                      (static_cast<std::uint64_t>(iz) << z_shift);
+    sort_index_[0][a] = p;
   }
-  std::sort(keyed.begin(), keyed.end());
-  std::size_t cells = 0;
-  for (std::size_t a = 0; a < keyed.size(); ++a) {
-    if (a == 0 || keyed[a].first != keyed[a - 1].first) ++cells;
+  // Stable LSD radix sort by cell key, 8 bits a pass; members come in ascending index, so they end
+  // up sorted by (key, index).
+  int src = 0;
+  for (int shift = 0; shift < bits; shift += 8) {
+    std::array<int, kRadix + 1> count{};
+    const std::uint64_t* k_in = sort_key_[src].data();
+    const int* i_in = sort_index_[src].data();
+    std::uint64_t* k_out = sort_key_[src ^ 1].data();
+    int* i_out = sort_index_[src ^ 1].data();
+    for (std::size_t a = 0; a < m; ++a) ++count[((k_in[a] >> shift) & (kRadix - 1)) + 1];
+    for (int d = 0; d < kRadix; ++d) count[static_cast<std::size_t>(d) + 1] += count[static_cast<std::size_t>(d)];
+    for (std::size_t a = 0; a < m; ++a) {
+      const std::size_t at = static_cast<std::size_t>(count[(k_in[a] >> shift) & (kRadix - 1)]++);
+      k_out[at] = k_in[a];
+      i_out[at] = i_in[a];
+    }
+    src ^= 1;
   }
-  const std::size_t capacity = std::bit_ceil(std::max<std::size_t>(16, 2 * cells));
-  g.mask = capacity - 1;
-  g.keys.assign(capacity, kEmpty);
-  g.start.assign(capacity, 0);
-  g.count.assign(capacity, 0);
-  const int shift = 64 - std::countr_zero(capacity);
-  for (std::size_t a = 0; a < keyed.size(); ++a) {
-    g.members[a] = keyed[a].second;
-    if (a > 0 && keyed[a].first == keyed[a - 1].first) continue;
-    std::uint64_t slot = (keyed[a].first * kHashMul) >> shift;
-    while (g.keys[slot] != kEmpty) slot = (slot + 1) & g.mask;
-    g.keys[slot] = keyed[a].first;
-    g.start[slot] = static_cast<int>(a);
-    std::size_t b = a;
-    while (b < keyed.size() && keyed[b].first == keyed[a].first) ++b;
-    g.count[slot] = static_cast<int>(b - a);
+  const std::vector<std::uint64_t>& key = sort_key_[src];
+  std::copy(sort_index_[src].begin(), sort_index_[src].end(), g.members.begin());
+
+  // Cells are runs of equal keys, rows runs of equal key >> x_bits.
+  std::size_t n_rows = 0;
+  for (std::size_t a = 0; a < m; ++a) {
+    if (a == 0 || (key[a] >> g.x_bits) != (key[a - 1] >> g.x_bits)) ++n_rows;
   }
+  // Load factor at most 1/4: most lookups, hits and misses alike, end at the first slot.
+  const std::size_t capacity = std::bit_ceil(std::max<std::size_t>(16, 2 * n_rows));
+  g.rows.assign(capacity, RowSlot{kEmpty, 0, 0});
+  g.shift = 64 - std::countr_zero(capacity);
+  const std::uint64_t mask = capacity - 1;
+  const std::uint64_t x_mask = (std::uint64_t{1} << g.x_bits) - 1;
+  RowSlot* open = nullptr;
+  for (std::size_t a = 0; a < m; ++a) {
+    if (a > 0 && key[a] == key[a - 1]) continue;
+    const int cell = static_cast<int>(g.cell_x.size());
+    const std::uint64_t row = key[a] >> g.x_bits;
+    if (open == nullptr || open->key != row) {
+      if (open != nullptr) open->end = cell;
+      std::uint64_t slot = (row * kHashMul) >> g.shift;
+      while (g.rows[slot].key != kEmpty) slot = (slot + 1) & mask;
+      open = &g.rows[slot];
+      *open = RowSlot{row, cell, cell};
+    }
+    g.cell_x.push_back(static_cast<int>(key[a] & x_mask));
+    g.cell_start.push_back(static_cast<int>(a));
+  }
+  open->end = static_cast<int>(g.cell_x.size());
+  g.cell_start.push_back(static_cast<int>(m));
 }
 
-template <class Visit>
-void NeighborList::visit_cell(const Grid& g, std::int64_t ix, std::int64_t iy, std::int64_t iz, Visit&& visit) const {
-  if (ix < 0 || iy < 0 || iz < 0 || ix >= g.dims[0] || iy >= g.dims[1] || iz >= g.dims[2]) return;
-  const std::uint64_t key = pack(ix, iy, iz);
-  const int shift = 64 - std::countr_zero(g.mask + 1);
-  std::uint64_t slot = (key * kHashMul) >> shift;
-  while (g.keys[slot] != kEmpty) {
-    if (g.keys[slot] == key) {
-      const int s = g.start[slot];
-      const int e = s + g.count[slot];
-      for (int a = s; a < e; ++a) visit(g.members[static_cast<std::size_t>(a)]);
-      return;
-    }
-    slot = (slot + 1) & g.mask;
+bool NeighborList::row_range(const Grid& g, std::int64_t cx, std::int64_t iy, std::int64_t iz, int* first, int* last) {
+  if (iy < 0 || iz < 0 || iy >= g.dims[1] || iz >= g.dims[2]) return false;
+  const std::uint64_t key = static_cast<std::uint64_t>(iy) | (static_cast<std::uint64_t>(iz) << g.y_bits);
+  const std::uint64_t mask = g.rows.size() - 1;
+  std::uint64_t slot = (key * kHashMul) >> g.shift;
+  while (g.rows[slot].key != key) {
+    if (g.rows[slot].key == kEmpty) return false;
+    slot = (slot + 1) & mask;
   }
+  const int* x = g.cell_x.data();
+  int b = g.rows[slot].begin;
+  const int e = g.rows[slot].end;
+  // Cells of a row are in ascending x; rows are short except in sheets of particles.
+  if (e - b > 8) {
+    b = static_cast<int>(std::lower_bound(x + b, x + e, cx - 1) - x);
+  } else {
+    while (b < e && x[b] < cx - 1) ++b;
+  }
+  int c = b;
+  while (c < e && x[c] <= cx + 1) ++c;
+  *first = g.cell_start[static_cast<std::size_t>(b)];
+  *last = g.cell_start[static_cast<std::size_t>(c)];
+  return c > b;
 }
 
 void NeighborList::build(const NeighborInput& in) {
@@ -132,10 +172,7 @@ void NeighborList::build(const NeighborInput& in) {
 
   // 1. Levels and grids of the particles that take part.
   particle_level_.assign(n, -1);
-  for (Grid& g : grids_) {
-    g.members.clear();
-    g.h = 0.0;
-  }
+  for (Grid& g : grids_) g.members.clear();
   for (std::size_t l = 0; l < grids_.size(); ++l) grids_[l].h = 2.0 * level_rmax_[l] + skin;
   for (std::size_t p = 0; p < n; ++p) {
     if (in.flags[p] & kRemoved) continue;
@@ -147,74 +184,88 @@ void NeighborList::build(const NeighborInput& in) {
   hash_slots_ = 0;
   for (Grid& g : grids_) {
     build_grid(g, in);
-    hash_slots_ += g.keys.size();
-    for (std::uint64_t k : g.keys) grid_cells_ += (k != kEmpty) ? 1 : 0;
+    hash_slots_ += g.rows.size();
+    grid_cells_ += g.cell_x.size();
   }
 
   // 2. Candidates per owner, merged with the old list of that owner.
-  std::vector<int> old_offsets;
-  std::vector<int> old_partner;
-  std::vector<ContactHistory> old_history;
-  old_offsets.swap(offsets);
-  old_partner.swap(partner);
-  old_history.swap(history);
+  old_offsets_.swap(offsets);
+  old_partner_.swap(partner);
+  old_history_.swap(history);
   owner.clear();
   offsets.assign(n + 1, 0);
-  partner.reserve(old_partner.size() + n);
-  history.reserve(old_partner.size() + n);
+  partner.clear();
+  history.clear();
+  partner.reserve(old_partner_.size() + n);
+  history.reserve(old_partner_.size() + n);
 
-  std::vector<int>& cand = scratch_partners_;
+  // Every member is looked at at most once per owner, so n slots hold any candidate list; the
+  // scan writes each one and advances only past the accepted (no branch on the distance test).
+  if (cand_.size() < n + 1) cand_.resize(n + 1);
+  int* const cand = cand_.data();
+  const bool bodies = !in.body.empty();
   for (std::size_t p = 0; p < n; ++p) {
     offsets[p] = static_cast<int>(partner.size());
     const int lp = particle_level_[p];
     if (lp < 0) continue;
     const Vec3 xp = in.position[p];
     const double rp = in.radius[p];
+    const int pi = static_cast<int>(p);
     const bool frozen_p = (in.flags[p] & kFrozen) != 0;
-    const int body_p = in.body.empty() ? -1 : in.body[p];
-    cand.clear();
-    auto consider = [&](int j, bool same_level) {
-      if (same_level && j <= static_cast<int>(p)) return;
-      const auto ju = static_cast<std::size_t>(j);
-      if (frozen_p && (in.flags[ju] & kFrozen)) return;
-      if (body_p >= 0 && in.body[ju] == body_p) return;
-      const double cut = rp + in.radius[ju] + skin;
-      if ((in.position[ju] - xp).squaredNorm() < cut * cut) cand.push_back(j);
+    const int body_p = bodies ? in.body[p] : -1;
+    std::size_t n_cand = 0;
+    auto scan = [&](const int* js, const int* je, bool same_level) {
+      for (; js != je; ++js) {
+        const int j = *js;
+        const auto ju = static_cast<std::size_t>(j);
+        const double cut = rp + in.radius[ju] + skin;
+        bool keep = (in.position[ju] - xp).squaredNorm() < cut * cut;
+        keep &= !same_level || j > pi;
+        keep &= !(frozen_p && (in.flags[ju] & kFrozen));
+        if (bodies) keep &= body_p < 0 || in.body[ju] != body_p;
+        cand[n_cand] = j;
+        n_cand += keep ? 1 : 0;
+      }
     };
     for (std::size_t l = static_cast<std::size_t>(lp); l < grids_.size(); ++l) {
       const Grid& g = grids_[l];
       const bool same = (l == static_cast<std::size_t>(lp));
       if (g.members.empty()) continue;
+      const int* mem = g.members.data();
       if (g.direct) {
-        for (int j : g.members) consider(j, same);
+        scan(mem, mem + g.members.size(), same);
         continue;
       }
       const Vec3 c = (xp - g.origin) / g.h;
       const auto cx = static_cast<std::int64_t>(std::floor(c.x()));
       const auto cy = static_cast<std::int64_t>(std::floor(c.y()));
       const auto cz = static_cast<std::int64_t>(std::floor(c.z()));
-      for (std::int64_t dz = -1; dz <= 1; ++dz)
-        for (std::int64_t dy = -1; dy <= 1; ++dy)
-          for (std::int64_t dx = -1; dx <= 1; ++dx)
-            visit_cell(g, cx + dx, cy + dy, cz + dz, [&](int j) { consider(j, same); });
+      // The 27 cells as 9 rows of 3 consecutive cells.
+      for (std::int64_t dz = -1; dz <= 1; ++dz) {
+        for (std::int64_t dy = -1; dy <= 1; ++dy) {
+          int first = 0;
+          int last = 0;
+          if (row_range(g, cx, cy + dy, cz + dz, &first, &last)) scan(mem + first, mem + last, same);
+        }
+      }
     }
-    std::sort(cand.begin(), cand.end());
+    std::sort(cand, cand + n_cand);
 
     // Merge with the old partners of p: carry history; keep touching pairs not found again.
     std::size_t a = 0;
     int ob = 0;
     int oe = 0;
-    if (p + 1 < old_offsets.size()) {
-      ob = old_offsets[p];
-      oe = old_offsets[p + 1];
+    if (p + 1 < old_offsets_.size()) {
+      ob = old_offsets_[p];
+      oe = old_offsets_[p + 1];
     }
     int b = ob;
-    while (a < cand.size() || b < oe) {
-      const int cj = a < cand.size() ? cand[a] : std::numeric_limits<int>::max();
-      const int oj = b < oe ? old_partner[static_cast<std::size_t>(b)] : std::numeric_limits<int>::max();
+    while (a < n_cand || b < oe) {
+      const int cj = a < n_cand ? cand[a] : std::numeric_limits<int>::max();
+      const int oj = b < oe ? old_partner_[static_cast<std::size_t>(b)] : std::numeric_limits<int>::max();
       if (cj == oj) {
         partner.push_back(cj);
-        history.push_back(old_history[static_cast<std::size_t>(b)]);
+        history.push_back(old_history_[static_cast<std::size_t>(b)]);
         ++a;
         ++b;
       } else if (cj < oj) {
@@ -222,7 +273,7 @@ void NeighborList::build(const NeighborInput& in) {
         history.push_back(ContactHistory{});
         ++a;
       } else {
-        const ContactHistory& h = old_history[static_cast<std::size_t>(b)];
+        const ContactHistory& h = old_history_[static_cast<std::size_t>(b)];
         const auto oju = static_cast<std::size_t>(oj);
         const bool alive = oju < n && !(in.flags[oju] & kRemoved) && !(frozen_p && (in.flags[oju] & kFrozen));
         if (h.touching && alive) {

@@ -4,9 +4,11 @@
 // largest radius is at most twice the smallest; level L has cubic cells of edge
 // h_L = 2 r_max(L) + skin. A particle searches the 27 cells around it in its own level and in every
 // larger level (a small particle looks for large ones, never the reverse), so each pair is found
-// once and no fine ever scans a stencil sized by the carrier. Occupied cells live in a hash table
-// (memory grows with the particle count, not with the domain), and a level with only a few
-// particles is scanned directly.
+// once and no fine ever scans a stencil sized by the carrier. Occupied cells are sorted by
+// (z, y, x), so the three cells of one stencil row are consecutive and so are their members: a hash
+// table keyed on the row (y, z) finds them with one lookup, nine per stencil. The hash table holds
+// occupied rows only (memory grows with the particle count, not with the domain), and a level with
+// only a few particles is scanned directly.
 //
 // A pair is owned by the particle that found it (the smaller level, or the lower index within a
 // level); that rule is stable, so the list is stored per owner (CSR), partners in ascending index,
@@ -67,23 +69,31 @@ class NeighborList {
   [[nodiscard]] std::size_t hash_slots() const { return hash_slots_; }
 
  private:
+  // One slot of a row hash table: the occupied cells of row `key` are cells begin .. end-1.
+  struct RowSlot {
+    std::uint64_t key;
+    int begin;
+    int end;
+  };
   struct Grid {
     double h = 0.0;
     Vec3 origin = Vec3::Zero();
     std::int64_t dims[3] = {1, 1, 1};
-    bool direct = false;              // few members: scan them all
-    std::vector<int> members;         // particle indices of this level (sorted by cell when gridded)
-    std::vector<std::uint64_t> keys;  // hash table: packed cell key, kEmpty when free
-    std::vector<int> start;
-    std::vector<int> count;
-    std::uint64_t mask = 0;
+    int x_bits = 0;                    // cell key = ix | iy << x_bits | iz << (x_bits + y_bits)
+    int y_bits = 0;
+    bool direct = false;               // few members: scan them all
+    std::vector<int> members;          // particle indices of this level (sorted by cell when gridded)
+    std::vector<int> cell_x;           // x index of each occupied cell, cells in ascending key
+    std::vector<int> cell_start;       // first member of each cell; one more entry closes the last
+    std::vector<RowSlot> rows;         // hash table of occupied rows, key kEmpty when free
+    int shift = 64;                    // slot = (row key * multiplier) >> shift
   };
   static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
 
   int level_of(double r) const;
-  void build_grid(Grid& g, const NeighborInput& in) const;
-  template <class Visit>
-  void visit_cell(const Grid& g, std::int64_t ix, std::int64_t iy, std::int64_t iz, Visit&& visit) const;
+  void build_grid(Grid& g, const NeighborInput& in);
+  // Members of the stencil row (iy, iz) whose cells have cx - 1 <= ix <= cx + 1: [*first, *last).
+  static bool row_range(const Grid& g, std::int64_t cx, std::int64_t iy, std::int64_t iz, int* first, int* last);
 
   std::vector<double> level_rmax_;
   std::vector<double> level_rmin_;
@@ -91,8 +101,13 @@ class NeighborList {
   std::vector<int> particle_level_;
   std::size_t grid_cells_ = 0;
   std::size_t hash_slots_ = 0;
-  // scratch
-  std::vector<int> scratch_partners_;
+  // Scratch kept between builds, so that a rebuild allocates nothing once the sizes have settled.
+  std::vector<int> cand_;
+  std::vector<std::uint64_t> sort_key_[2];
+  std::vector<int> sort_index_[2];
+  std::vector<int> old_offsets_;
+  std::vector<int> old_partner_;
+  std::vector<ContactHistory> old_history_;
 };
 
 }  // namespace admix::dem

@@ -6,13 +6,19 @@
 //   * contact history is carried across rebuilds exactly (a run that rebuilds every step gives
 //     the same bits as one that rebuilds on the displacement criterion);
 //   * an adhesive contact stretched beyond touching survives a rebuild, and the list keeps a
-//     touching pair even when its gap exceeds the skin.
+//     touching pair even when its gap exceeds the skin;
+//   * with three size levels, each large enough to be gridded (so small particles search the
+//     grids of larger ones), and a row of cells long enough for the binary search within a row,
+//     the list holds exactly the brute-force pairs in the documented order (owner of the smaller
+//     level or lower index, partners ascending), frozen, removed and same-body pairs left out, and
+//     a rebuild after a move carries every history and keeps the touching pairs.
 #include "engine_support.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <numbers>
 #include <set>
 #include <utility>
@@ -83,6 +89,135 @@ TEST(NeighborList, HundredToOneSizeRatioMatchesBruteForceAndStaysSmall) {
   EXPECT_EQ(nl.n_levels(), 2);
   EXPECT_LE(nl.grid_cells(), n);
   EXPECT_LE(nl.hash_slots(), 4 * n + 64);
+}
+
+// Squared-distance test of the list itself (bitwise the same expression, so no pair at the
+// cut-off can fall on different sides).
+bool within_cut(const std::vector<Vec3>& x, const std::vector<double>& r, double skin, std::size_t i, std::size_t j) {
+  const double cut = r[i] + r[j] + skin;
+  return (x[j] - x[i]).squaredNorm() < cut * cut;
+}
+
+TEST(NeighborList, ThreeGriddedLevelsMatchBruteForceAndCarryHistory) {
+  const double skin = 0.3e-6;
+  NeighborList nl;
+  nl.set_levels({1e-6, 1.6e-6, 3e-6, 10e-6}, skin);
+  ASSERT_EQ(nl.n_levels(), 3);
+  auto level = [](double r) { return r < 2e-6 ? 0 : (r < 5e-6 ? 1 : 2); };
+  std::vector<Vec3> x;
+  std::vector<double> r;
+  unsigned counter = 0;
+  auto add = [&](double radius, double half_width) {
+    Vec3 p;
+    for (int a = 0; a < 3; ++a) p[a] = (unit_random(3, counter++) - 0.5) * 2.0 * half_width;
+    x.push_back(p);
+    r.push_back(radius);
+  };
+  // A dense cloud of small particles (two radii in one level), medium ones around and through it,
+  // large ones further out; every level has far more members than the direct-scan limit.
+  for (int k = 0; k < 1200; ++k) add(k % 3 == 0 ? 1.6e-6 : 1e-6, 15e-6);
+  for (int k = 0; k < 300; ++k) add(3e-6, 30e-6);
+  for (int k = 0; k < 40; ++k) add(10e-6, 60e-6);
+  // A line of small particles along x, 1.9 r apart (overlapping): one row of ~40 occupied cells.
+  for (int k = 0; k < 60; ++k) {
+    x.emplace_back(-40e-6 + 1.9e-6 * k, 20e-6, -20e-6);
+    r.push_back(1e-6);
+  }
+  const std::size_t n = x.size();
+  std::vector<std::uint8_t> flags(n, 0);
+  std::vector<int> body(n, -1);
+  for (std::size_t p = 0; p < n; ++p) {
+    if (p % 7 == 0) flags[p] |= kFrozen;
+    if (p % 29 == 5) flags[p] |= kRemoved;
+    if (p % 17 == 0) body[p] = static_cast<int>(p % 3);
+  }
+  auto listed_ok = [&](std::size_t i, std::size_t j) {
+    if ((flags[i] | flags[j]) & kRemoved) return false;
+    if ((flags[i] & kFrozen) && (flags[j] & kFrozen)) return false;
+    return body[i] < 0 || body[i] != body[j];
+  };
+  auto check_order = [&] {
+    ASSERT_EQ(nl.offsets.size(), n + 1);
+    for (std::size_t p = 0; p < n; ++p) {
+      for (int k = nl.offsets[p]; k < nl.offsets[p + 1]; ++k) {
+        const auto ku = static_cast<std::size_t>(k);
+        const auto j = static_cast<std::size_t>(nl.partner[ku]);
+        EXPECT_EQ(nl.owner[ku], static_cast<int>(p));
+        if (k > nl.offsets[p]) {
+          EXPECT_LT(nl.partner[ku - 1], nl.partner[ku]) << "partners not ascending";
+        }
+        const int lp = level(r[p]);
+        const int lj = level(r[j]);
+        EXPECT_TRUE(lp < lj || (lp == lj && p < j)) << "pair " << p << "-" << j << " has the wrong owner";
+      }
+    }
+  };
+  auto pair_key = [](std::size_t i, std::size_t j) { return std::make_pair(std::min(i, j), std::max(i, j)); };
+
+  nl.build(NeighborInput{.position = x, .radius = r, .flags = flags, .skin = skin, .body = body});
+  check_order();
+  std::set<std::pair<std::size_t, std::size_t>> brute;
+  std::size_t cross_level = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i + 1; j < n; ++j) {
+      if (listed_ok(i, j) && within_cut(x, r, skin, i, j)) {
+        brute.insert(pair_key(i, j));
+        cross_level += level(r[i]) != level(r[j]) ? 1 : 0;
+      }
+    }
+  }
+  std::set<std::pair<std::size_t, std::size_t>> listed;
+  for (std::size_t k = 0; k < nl.size(); ++k) {
+    listed.insert(pair_key(static_cast<std::size_t>(nl.owner[k]), static_cast<std::size_t>(nl.partner[k])));
+  }
+  EXPECT_EQ(listed.size(), nl.size()) << "a pair is listed twice";
+  EXPECT_EQ(listed, brute);
+  EXPECT_GT(brute.size(), 2000u);
+  EXPECT_GT(cross_level, 200u);
+  EXPECT_LE(nl.grid_cells(), n);
+  EXPECT_LE(nl.hash_slots(), 4 * n + 64);
+
+  // Mark every third pair touching with a history that names it, move every particle by up to
+  // 0.2 um (some touching pairs end beyond the skin), rebuild.
+  std::map<std::pair<std::size_t, std::size_t>, double> marked;
+  for (std::size_t k = 0; k < nl.size(); k += 3) {
+    const auto i = static_cast<std::size_t>(nl.owner[k]);
+    const auto j = static_cast<std::size_t>(nl.partner[k]);
+    nl.history[k].touching = true;
+    nl.history[k].a = static_cast<double>(i * n + j);
+    marked[pair_key(i, j)] = nl.history[k].a;
+  }
+  for (Vec3& p : x) {
+    for (int a = 0; a < 3; ++a) p[a] += (unit_random(4, counter++) - 0.5) * 0.4e-6;
+  }
+  nl.build(NeighborInput{.position = x, .radius = r, .flags = flags, .skin = skin, .body = body});
+  check_order();
+  std::set<std::pair<std::size_t, std::size_t>> expected;
+  std::size_t kept_beyond = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const bool near = listed_ok(i, j) && within_cut(x, r, skin, i, j);
+      const bool kept = marked.count(pair_key(i, j)) > 0;
+      if (near || kept) expected.insert(pair_key(i, j));
+      kept_beyond += (kept && !near) ? 1 : 0;
+    }
+  }
+  listed.clear();
+  for (std::size_t k = 0; k < nl.size(); ++k) {
+    const auto i = static_cast<std::size_t>(nl.owner[k]);
+    const auto j = static_cast<std::size_t>(nl.partner[k]);
+    listed.insert(pair_key(i, j));
+    const auto m = marked.find(pair_key(i, j));
+    if (m != marked.end()) {
+      EXPECT_TRUE(nl.history[k].touching);
+      EXPECT_EQ(nl.history[k].a, m->second);
+    } else {
+      EXPECT_FALSE(nl.history[k].touching);
+      EXPECT_EQ(nl.history[k].a, 0.0);
+    }
+  }
+  EXPECT_EQ(listed, expected);
+  EXPECT_GT(kept_beyond, 0u);
 }
 
 // A frictional, damped, adhesive cluster in motion; `rebuild_every_step` forces a rebuild each step.
