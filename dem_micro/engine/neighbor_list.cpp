@@ -49,6 +49,7 @@ int NeighborList::level_of(double r) const {
 
 void NeighborList::build_grid(Grid& g, const NeighborInput& in) {
   g.cell_x.clear();
+  g.cell_row.clear();
   g.cell_start.clear();
   g.rows.clear();
   const std::size_t m = g.members.size();
@@ -134,6 +135,7 @@ void NeighborList::build_grid(Grid& g, const NeighborInput& in) {
       *open = RowSlot{row, cell, cell};
     }
     g.cell_x.push_back(static_cast<int>(key[a] & x_mask));
+    g.cell_row.push_back(row);
     g.cell_start.push_back(static_cast<int>(a));
   }
   open->end = static_cast<int>(g.cell_x.size());
@@ -188,7 +190,83 @@ void NeighborList::build(const NeighborInput& in) {
     grid_cells_ += g.cell_x.size();
   }
 
-  // 2. Candidates per owner, merged with the old list of that owner.
+  // 2. Pairs within a level, found once each from the half stencil of every occupied cell (the
+  // cell itself and the 13 neighbours after it in (z, y, x) order), then grouped by owner (the
+  // lower index) with a counting sort. The distance test is symmetric bit for bit (r_i + r_j is
+  // r_j + r_i, and x_j - x_i only changes sign), so it is the one the owner's own search would make.
+  const bool bodies = !in.body.empty();
+  std::size_t n_same = 0;
+  auto reserve_pairs = [&](std::size_t more) {
+    if (pair_lo_.size() < n_same + more) {
+      const std::size_t size = std::max(2 * pair_lo_.size(), n_same + more);
+      pair_lo_.resize(size);
+      pair_hi_.resize(size);
+    }
+  };
+  // Pairs (i, j), i from [ia, ie), j from [ja, je); `within`: one range, j after i.
+  auto pairs = [&](const int* ia, const int* ie, const int* ja, const int* je, bool within) {
+    reserve_pairs(static_cast<std::size_t>(ie - ia) * static_cast<std::size_t>(je - ja));
+    int* lo = pair_lo_.data();
+    int* hi = pair_hi_.data();
+    for (; ia != ie; ++ia) {
+      const int i = *ia;
+      const auto iu = static_cast<std::size_t>(i);
+      const Vec3 xi = in.position[iu];
+      const double ri = in.radius[iu];
+      const bool frozen_i = (in.flags[iu] & kFrozen) != 0;
+      const int body_i = bodies ? in.body[iu] : -1;
+      for (const int* jp = within ? ia + 1 : ja; jp != je; ++jp) {
+        const int j = *jp;
+        const auto ju = static_cast<std::size_t>(j);
+        const double cut = ri + in.radius[ju] + skin;
+        bool keep = (in.position[ju] - xi).squaredNorm() < cut * cut;
+        keep &= !(frozen_i && (in.flags[ju] & kFrozen));
+        if (bodies) keep &= body_i < 0 || in.body[ju] != body_i;
+        lo[n_same] = std::min(i, j);
+        hi[n_same] = std::max(i, j);
+        n_same += keep ? 1 : 0;
+      }
+    }
+  };
+  for (const Grid& g : grids_) {
+    const int* mem = g.members.data();
+    if (g.direct) {
+      pairs(mem, mem + g.members.size(), mem, mem + g.members.size(), true);
+      continue;
+    }
+    const std::uint64_t y_mask = (std::uint64_t{1} << g.y_bits) - 1;
+    const std::size_t n_cells = g.cell_x.size();
+    for (std::size_t c = 0; c < n_cells; ++c) {
+      const int* cb = mem + g.cell_start[c];
+      const int* ce = mem + g.cell_start[c + 1];
+      pairs(cb, ce, cb, ce, true);
+      const std::int64_t cx = g.cell_x[c];
+      const std::uint64_t row = g.cell_row[c];
+      // (x + 1, y, z) is the next cell if it is occupied.
+      if (c + 1 < n_cells && g.cell_row[c + 1] == row && g.cell_x[c + 1] == cx + 1) {
+        pairs(cb, ce, ce, mem + g.cell_start[c + 2], false);
+      }
+      const auto cy = static_cast<std::int64_t>(row & y_mask);
+      const auto cz = static_cast<std::int64_t>(row >> g.y_bits);
+      int first = 0;
+      int last = 0;
+      if (row_range(g, cx, cy + 1, cz, &first, &last)) pairs(cb, ce, mem + first, mem + last, false);
+      for (std::int64_t dy = -1; dy <= 1; ++dy) {
+        if (row_range(g, cx, cy + dy, cz + 1, &first, &last)) pairs(cb, ce, mem + first, mem + last, false);
+      }
+    }
+  }
+  same_offsets_.assign(n + 1, 0);
+  for (std::size_t k = 0; k < n_same; ++k) ++same_offsets_[static_cast<std::size_t>(pair_lo_[k]) + 1];
+  for (std::size_t p = 0; p < n; ++p) same_offsets_[p + 1] += same_offsets_[p];
+  same_partner_.resize(n_same);
+  fill_.assign(same_offsets_.begin(), same_offsets_.end() - 1);
+  for (std::size_t k = 0; k < n_same; ++k) {
+    same_partner_[static_cast<std::size_t>(fill_[static_cast<std::size_t>(pair_lo_[k])]++)] = pair_hi_[k];
+  }
+
+  // 3. Candidates per owner (its pairs within its level, then those with every larger level),
+  // merged with the old list of that owner.
   old_offsets_.swap(offsets);
   old_partner_.swap(partner);
   old_history_.swap(history);
@@ -203,37 +281,36 @@ void NeighborList::build(const NeighborInput& in) {
   // scan writes each one and advances only past the accepted (no branch on the distance test).
   if (cand_.size() < n + 1) cand_.resize(n + 1);
   int* const cand = cand_.data();
-  const bool bodies = !in.body.empty();
   for (std::size_t p = 0; p < n; ++p) {
     offsets[p] = static_cast<int>(partner.size());
     const int lp = particle_level_[p];
     if (lp < 0) continue;
     const Vec3 xp = in.position[p];
     const double rp = in.radius[p];
-    const int pi = static_cast<int>(p);
     const bool frozen_p = (in.flags[p] & kFrozen) != 0;
     const int body_p = bodies ? in.body[p] : -1;
-    std::size_t n_cand = 0;
-    auto scan = [&](const int* js, const int* je, bool same_level) {
+    const int sb = same_offsets_[p];
+    const int se = same_offsets_[p + 1];
+    std::copy(same_partner_.begin() + sb, same_partner_.begin() + se, cand);
+    std::size_t n_cand = static_cast<std::size_t>(se - sb);
+    auto scan = [&](const int* js, const int* je) {
       for (; js != je; ++js) {
         const int j = *js;
         const auto ju = static_cast<std::size_t>(j);
         const double cut = rp + in.radius[ju] + skin;
         bool keep = (in.position[ju] - xp).squaredNorm() < cut * cut;
-        keep &= !same_level || j > pi;
         keep &= !(frozen_p && (in.flags[ju] & kFrozen));
         if (bodies) keep &= body_p < 0 || in.body[ju] != body_p;
         cand[n_cand] = j;
         n_cand += keep ? 1 : 0;
       }
     };
-    for (std::size_t l = static_cast<std::size_t>(lp); l < grids_.size(); ++l) {
+    for (std::size_t l = static_cast<std::size_t>(lp) + 1; l < grids_.size(); ++l) {
       const Grid& g = grids_[l];
-      const bool same = (l == static_cast<std::size_t>(lp));
       if (g.members.empty()) continue;
       const int* mem = g.members.data();
       if (g.direct) {
-        scan(mem, mem + g.members.size(), same);
+        scan(mem, mem + g.members.size());
         continue;
       }
       const Vec3 c = (xp - g.origin) / g.h;
@@ -245,7 +322,7 @@ void NeighborList::build(const NeighborInput& in) {
         for (std::int64_t dy = -1; dy <= 1; ++dy) {
           int first = 0;
           int last = 0;
-          if (row_range(g, cx, cy + dy, cz + dz, &first, &last)) scan(mem + first, mem + last, same);
+          if (row_range(g, cx, cy + dy, cz + dz, &first, &last)) scan(mem + first, mem + last);
         }
       }
     }

@@ -2,16 +2,18 @@
 // Verlet neighbour list built from a hierarchical grid (Ogarko & Luding 2012, Comput. Phys.
 // Commun. 183, 931; DESIGN.md §3 "Neighbour search"). Radii are grouped into size levels whose
 // largest radius is at most twice the smallest; level L has cubic cells of edge
-// h_L = 2 r_max(L) + skin. A particle searches the 27 cells around it in its own level and in every
-// larger level (a small particle looks for large ones, never the reverse), so each pair is found
-// once and no fine ever scans a stencil sized by the carrier. Occupied cells are sorted by
-// (z, y, x), so the three cells of one stencil row are consecutive and so are their members: a hash
-// table keyed on the row (y, z) finds them with one lookup, nine per stencil. The hash table holds
-// occupied rows only (memory grows with the particle count, not with the domain), and a level with
-// only a few particles is scanned directly.
+// h_L = 2 r_max(L) + skin. Pairs within a level are found once from the half stencil of each
+// occupied cell (the cell and the 13 of its 26 neighbours after it in (z, y, x) order); a
+// particle searches the 27 cells around it in every larger level (a small particle looks for
+// large ones, never the reverse), so each pair is found once and no fine ever scans a stencil
+// sized by the carrier.
+// Occupied cells are sorted by (z, y, x), so the three cells of one stencil row are consecutive
+// and so are their members: a hash table keyed on the row (y, z) finds them with one lookup. The
+// hash table holds occupied rows only (memory grows with the particle count, not with the
+// domain), and a level with only a few particles is scanned directly.
 //
-// A pair is owned by the particle that found it (the smaller level, or the lower index within a
-// level); that rule is stable, so the list is stored per owner (CSR), partners in ascending index,
+// A pair is owned by its particle of the smaller level, or of the lower index within a level;
+// that rule is stable, so the list is stored per owner (CSR), partners in ascending index,
 // and contact history is carried across rebuilds by merging the old and new partner lists of each
 // owner. Adhesive contacts still touching at a rebuild are kept even if their gap exceeds the skin.
 #pragma once
@@ -84,6 +86,7 @@ class NeighborList {
     bool direct = false;               // few members: scan them all
     std::vector<int> members;          // particle indices of this level (sorted by cell when gridded)
     std::vector<int> cell_x;           // x index of each occupied cell, cells in ascending key
+    std::vector<std::uint64_t> cell_row;  // its row key iy | iz << y_bits
     std::vector<int> cell_start;       // first member of each cell; one more entry closes the last
     std::vector<RowSlot> rows;         // hash table of occupied rows, key kEmpty when free
     int shift = 64;                    // slot = (row key * multiplier) >> shift
@@ -103,6 +106,11 @@ class NeighborList {
   std::size_t hash_slots_ = 0;
   // Scratch kept between builds, so that a rebuild allocates nothing once the sizes have settled.
   std::vector<int> cand_;
+  std::vector<int> pair_lo_;  // pairs within a level, in the order found
+  std::vector<int> pair_hi_;
+  std::vector<int> same_offsets_;  // the same, per owner (CSR)
+  std::vector<int> same_partner_;
+  std::vector<int> fill_;
   std::vector<std::uint64_t> sort_key_[2];
   std::vector<int> sort_index_[2];
   std::vector<int> old_offsets_;
