@@ -204,18 +204,20 @@ void NeighborList::build(const NeighborInput& in) {
     }
   };
   // Pairs (i, j), i from [ia, ie), j from [ja, je); `within`: one range, j after i.
+  // Room is made per i (at most n more), so that a crowded cell never asks for |cell|^2 slots.
   auto pairs = [&](const int* ia, const int* ie, const int* ja, const int* je, bool within) {
-    reserve_pairs(static_cast<std::size_t>(ie - ia) * static_cast<std::size_t>(je - ja));
-    int* lo = pair_lo_.data();
-    int* hi = pair_hi_.data();
     for (; ia != ie; ++ia) {
+      const int* j0 = within ? ia + 1 : ja;
+      reserve_pairs(static_cast<std::size_t>(je - j0));
+      int* lo = pair_lo_.data();
+      int* hi = pair_hi_.data();
       const int i = *ia;
       const auto iu = static_cast<std::size_t>(i);
       const Vec3 xi = in.position[iu];
       const double ri = in.radius[iu];
       const bool frozen_i = (in.flags[iu] & kFrozen) != 0;
       const int body_i = bodies ? in.body[iu] : -1;
-      for (const int* jp = within ? ia + 1 : ja; jp != je; ++jp) {
+      for (const int* jp = j0; jp != je; ++jp) {
         const int j = *jp;
         const auto ju = static_cast<std::size_t>(j);
         const double cut = ri + in.radius[ju] + skin;
