@@ -90,13 +90,14 @@ World::World(WorldDef def) : def_(std::move(def)) {
        << " m";
     throw std::invalid_argument(os.str());
   }
-  // Watch shell: 3 skins by default, so a list of the given skin (the pairs evaluated each step)
-  // lasts about as long as one of four skins (BENCHMARKS.md, engine throughput).
-  shell_ = o.watch_shell < 0.0 ? 3.0 * skin_ : o.watch_shell;
+  // Watch shell: by default 3 skins, so that a list of the given skin (the pairs evaluated each
+  // step) lasts about as long as one of four skins, but no wider than R_min - skin, beyond which
+  // the wider cells of the build cost more than the rebuilds saved (BENCHMARKS.md §2).
+  shell_ = o.watch_shell < 0.0 ? std::max(0.0, std::min(3.0 * skin_, r_min - skin_)) : o.watch_shell;
   if (!std::isfinite(shell_)) throw std::invalid_argument("world: watch shell must be finite");
   std::vector<double> radii;
   for (const Species& s : species) radii.push_back(s.radius);
-  list_.set_levels(radii, skin_ + shell_);
+  list_.set_levels(radii, skin_);
 
   threads_ = o.threads > 0 ? o.threads : omp_get_max_threads();
   if (o.domain && !(o.domain->lo.array() < o.domain->hi.array()).all())

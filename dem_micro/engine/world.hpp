@@ -41,7 +41,8 @@ struct WorldOptions {
   double skin = 0.0;                // m; 0 = automatic (0.4 R_min, at least 2 delta_C); must exceed every delta_C
   // m; pairs whose gap at a rebuild is in [skin, skin + watch_shell) are watched with their own
   // gap, so the list is rebuilt only when one of them may close or displacements exceed the whole
-  // watch distance (world_step.cpp, stage_detect); < 0 = automatic (3 x skin), 0 = none.
+  // watch distance (world_step.cpp, stage_detect); < 0 = automatic (3 x skin, at most
+  // R_min - skin), 0 = none.
   double watch_shell = -1.0;
   double max_overlap_fraction = 0.5;  // delta > this x R* stops the run (runaway overlap)
   std::optional<Vec3> gravity;      // m/s^2; none unless a scene asks
