@@ -5,6 +5,7 @@
 // a sphere of radius R_agg, relaxed, then shot at 3 m/s at a frozen 100 um sphere 1 um away,
 // dt 5 ns. Prints one line per phase: particles, steps, seconds, particle-steps/s, rebuilds.
 // Usage: engine_throughput [R_agg_m=24.5e-6] [impact_steps=20000] [threads=1] [mu_r=0.05] [skin_m=0 (auto)]
+//                          [watch_shell_m=-1 (auto)]
 #include "dem_micro/dem.hpp"
 
 #include <time.h>
@@ -26,6 +27,7 @@ int main(int argc, char** argv) {
   const int threads = argc > 3 ? std::atoi(argv[3]) : 1;
   const double mu_r = argc > 4 ? std::atof(argv[4]) : 0.05;
   const double skin = argc > 5 ? std::atof(argv[5]) : 0.0;
+  const double watch_shell = argc > 6 ? std::atof(argv[6]) : -1.0;
   const long relax_steps = 4000;
   const double d = 5e-6;
 
@@ -37,7 +39,7 @@ int main(int argc, char** argv) {
   target.name = "target";
   target.radius = 50e-6;
   World w(WorldDef{.species = {fine, target},
-                   .options = {.dt = 5e-9, .skin = skin, .threads = threads, .parallel_min_particles = 1000}});
+                   .options = {.dt = 5e-9, .skin = skin, .watch_shell = watch_shell, .threads = threads, .parallel_min_particles = 1000}});
   const double a = d - 10e-9;
   const int n = static_cast<int>(R_agg / a) + 2;
   for (int i = -n; i <= n; ++i)
@@ -90,7 +92,7 @@ int main(int argc, char** argv) {
   run_impact_phase(w, impact_steps);
   secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   report("impact", impact_steps, secs, w.stats().rebuilds - r0);
-  std::printf("skin %.3e m  dt %.3e s  max_overlap_peak %.3e m  KE %.3e J\n", w.skin(), w.dt(), w.max_overlap_peak(),
+  std::printf("skin %.3e m  watch shell %.3e m  dt %.3e s  max_overlap_peak %.3e m  KE %.3e J\n", w.skin(), w.watch_shell(), w.dt(), w.max_overlap_peak(),
               w.kinetic_energy_translational());
   return 0;
 }

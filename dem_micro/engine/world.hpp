@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: MIT
 // The DEM world: species, spheres in structure-of-arrays storage, walls, the Verlet list and the
 // time step (DESIGN.md §3). A step is four named stages sharing one explicit StepContext:
-//   detect          displacement (measured in the drift) > skin/2 rebuilds the hierarchical-grid list;
-//                   NaN and domain checks
+//   detect          rebuilds the hierarchical-grid list once a pair not in it may touch: the
+//                   displacements since the build (measured in the drift) exceed the skin, and a
+//                   watched pair's own gap or the skin + watch shell; NaN and domain checks
 //   contact_forces  the pair law (contact_law.hpp) on every listed pair
 //   reduce          pair results summed onto particles in ascending pair order, walls, body forces
 //   integrate       velocity Verlet (half kick, drift / half kick); spheres use I = 2/5 m R^2
