@@ -6,6 +6,7 @@
 // dt 5 ns. Prints one line per phase: particles, steps, seconds, particle-steps/s, rebuilds.
 // Usage: engine_throughput [R_agg_m=24.5e-6] [impact_steps=20000] [threads=1] [mu_r=0.05] [skin_m=0 (auto)]
 //                          [watch_shell_m=-1 (auto)]
+#include "anchor_scene.hpp"
 #include "dem_micro/dem.hpp"
 
 #include <time.h>
@@ -29,26 +30,10 @@ int main(int argc, char** argv) {
   const double skin = argc > 5 ? std::atof(argv[5]) : 0.0;
   const double watch_shell = argc > 6 ? std::atof(argv[6]) : -1.0;
   const long relax_steps = 4000;
-  const double d = 5e-6;
 
-  Species fine{.name = "fine", .radius = d / 2, .density = 1500.0,
-               .material = {.youngs_modulus = 1e8, .poisson_ratio = 0.3, .restitution = 0.5,
-                            .sliding_friction = 0.5, .rolling_friction = mu_r},
-               .work_of_adhesion = 0.02};
-  Species target = fine;
-  target.name = "target";
-  target.radius = 50e-6;
-  World w(WorldDef{.species = {fine, target},
+  World w(WorldDef{.species = admix::bench::anchor_species(mu_r),
                    .options = {.dt = 5e-9, .skin = skin, .watch_shell = watch_shell, .threads = threads, .parallel_min_particles = 1000}});
-  const double a = d - 10e-9;
-  const int n = static_cast<int>(R_agg / a) + 2;
-  for (int i = -n; i <= n; ++i)
-    for (int j = -n; j <= n; ++j)
-      for (int k = -n; k <= n; ++k) {
-        const Vec3 x = (Vec3(i, j, k) + Vec3::Constant(0.5)) * a;
-        if (x.norm() <= R_agg) w.add_sphere({.species = 0, .position = x});
-      }
-  const int n_fines = static_cast<int>(w.n_particles());
+  const int n_fines = admix::bench::add_anchor_lattice(w, R_agg);
 
   // CPU time of the process next to wall time: on a shared machine the wall clock also counts
   // the time other jobs hold the cores.
@@ -72,19 +57,7 @@ int main(int argc, char** argv) {
   double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   report("relax", relax_steps, secs, w.stats().rebuilds - r0);
 
-  // Target 1 um below the lowest surface point; centre-of-mass velocity -3 m/s z, internal motion kept.
-  Vec3 com = Vec3::Zero();
-  for (int p = 0; p < n_fines; ++p) com += w.position(p);
-  com /= n_fines;
-  double r_out = 0.0;
-  Vec3 vcm = Vec3::Zero();
-  for (int p = 0; p < n_fines; ++p) {
-    r_out = std::max(r_out, (w.position(p) - com).norm() + d / 2);
-    vcm += w.velocity(p);
-  }
-  vcm /= n_fines;
-  for (int p = 0; p < n_fines; ++p) w.set_velocity(p, w.velocity(p) - vcm + Vec3(0, 0, -3.0));
-  w.add_sphere({.species = 1, .position = com - Vec3(0, 0, r_out + 1e-6 + 50e-6), .frozen = true});
+  admix::bench::aim_at_target(w, n_fines);
 
   t0 = std::chrono::steady_clock::now();
   c0 = cpu_now();

@@ -9,6 +9,7 @@
 // After each build the pairs whose spheres overlap are marked touching, as the contact law would,
 // so the rule that keeps touching pairs beyond the skin is exercised too.
 // Usage: neighbor_build [R_agg_m=24.5e-6] [impact_steps=20000] [every=20] [repeat=5]
+#include "anchor_scene.hpp"
 #include "dem_micro/dem.hpp"
 
 #include <time.h>
@@ -43,44 +44,17 @@ int main(int argc, char** argv) {
   const long impact_steps = argc > 2 ? std::atol(argv[2]) : 20000;
   const long every = argc > 3 ? std::atol(argv[3]) : 20;
   const int repeat = argc > 4 ? std::atoi(argv[4]) : 5;
-  const double d = 5e-6;
   const double skin = 0.25e-6;
 
-  Species fine{.name = "fine", .radius = d / 2, .density = 1500.0,
-               .material = {.youngs_modulus = 1e8, .poisson_ratio = 0.3, .restitution = 0.5,
-                            .sliding_friction = 0.5, .rolling_friction = 0.05},
-               .work_of_adhesion = 0.02};
-  Species target = fine;
-  target.name = "target";
-  target.radius = 50e-6;
   WorldDef def;
-  def.species = {fine, target};
+  def.species = admix::bench::anchor_species(0.05);
   def.options.dt = 5e-9;
   def.options.skin = skin;
   def.options.threads = 1;
   World w(def);
-  const double a = d - 10e-9;
-  const int n = static_cast<int>(R_agg / a) + 2;
-  for (int i = -n; i <= n; ++i)
-    for (int j = -n; j <= n; ++j)
-      for (int k = -n; k <= n; ++k) {
-        const Vec3 x = (Vec3(i, j, k) + Vec3::Constant(0.5)) * a;
-        if (x.norm() <= R_agg) w.add_sphere({.species = 0, .position = x});
-      }
-  const int n_fines = static_cast<int>(w.n_particles());
+  const int n_fines = admix::bench::add_anchor_lattice(w, R_agg);
   w.run(4000);
-  Vec3 com = Vec3::Zero();
-  for (int p = 0; p < n_fines; ++p) com += w.position(p);
-  com /= n_fines;
-  double r_out = 0.0;
-  Vec3 vcm = Vec3::Zero();
-  for (int p = 0; p < n_fines; ++p) {
-    r_out = std::max(r_out, (w.position(p) - com).norm() + d / 2);
-    vcm += w.velocity(p);
-  }
-  vcm /= n_fines;
-  for (int p = 0; p < n_fines; ++p) w.set_velocity(p, w.velocity(p) - vcm + Vec3(0, 0, -3.0));
-  w.add_sphere({.species = 1, .position = com - Vec3(0, 0, r_out + 1e-6 + 50e-6), .frozen = true});
+  admix::bench::aim_at_target(w, n_fines);
 
   std::vector<std::vector<Vec3>> frames;
   for (long s = 0; s < impact_steps; s += every) {

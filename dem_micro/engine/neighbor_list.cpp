@@ -181,10 +181,33 @@ void NeighborList::build(const NeighborInput& in) {
   shell_i.clear();
   shell_j.clear();
   shell_gap.clear();
-  auto watch = [&](int i, int j, double d2, double rs) {
-    shell_i.push_back(i);
-    shell_j.push_back(j);
-    shell_gap.push_back(std::sqrt(d2) - rs);
+  const bool bodies = !in.body.empty();
+  // The test of pair (i, j) seen from i: listed (returned) or watched (recorded here). Frozen pairs
+  // and pairs within one body are neither. The distance test is symmetric bit for bit (r_i + r_j is
+  // r_j + r_i, and x_j - x_i only changes sign), so either particle's search makes the same one.
+  struct Seen {
+    Vec3 x;
+    double r;
+    bool frozen;
+    int body;
+  };
+  auto seen_from = [&](std::size_t i) {
+    return Seen{in.position[i], in.radius[i], (in.flags[i] & kFrozen) != 0, bodies ? in.body[i] : -1};
+  };
+  auto listed = [&](const Seen& si, int i, int j) __attribute__((always_inline)) {
+    const auto ju = static_cast<std::size_t>(j);
+    const double rs = si.r + in.radius[ju];
+    const double cut = rs + skin;
+    const double d2 = (in.position[ju] - si.x).squaredNorm();
+    bool pair = !(si.frozen && (in.flags[ju] & kFrozen));
+    if (bodies) pair &= si.body < 0 || in.body[ju] != si.body;
+    const bool keep = pair && d2 < cut * cut;
+    if (pair && !keep && d2 < (cut + shell) * (cut + shell)) {
+      shell_i.push_back(i);
+      shell_j.push_back(j);
+      shell_gap.push_back(std::sqrt(d2) - rs);
+    }
+    return keep;
   };
   for (std::size_t p = 0; p < n; ++p) {
     if (in.flags[p] & kRemoved) continue;
@@ -202,9 +225,7 @@ void NeighborList::build(const NeighborInput& in) {
 
   // 2. Pairs within a level, found once each from the half stencil of every occupied cell (the
   // cell itself and the 13 neighbours after it in (z, y, x) order), then grouped by owner (the
-  // lower index) with a counting sort. The distance test is symmetric bit for bit (r_i + r_j is
-  // r_j + r_i, and x_j - x_i only changes sign), so it is the one the owner's own search would make.
-  const bool bodies = !in.body.empty();
+  // lower index) with a counting sort (`listed` gives the test the owner's own search would make).
   std::size_t n_same = 0;
   auto reserve_pairs = [&](std::size_t more) {
     if (pair_lo_.size() < n_same + more) {
@@ -222,24 +243,13 @@ void NeighborList::build(const NeighborInput& in) {
       int* lo = pair_lo_.data();
       int* hi = pair_hi_.data();
       const int i = *ia;
-      const auto iu = static_cast<std::size_t>(i);
-      const Vec3 xi = in.position[iu];
-      const double ri = in.radius[iu];
-      const bool frozen_i = (in.flags[iu] & kFrozen) != 0;
-      const int body_i = bodies ? in.body[iu] : -1;
+      const Seen si = seen_from(static_cast<std::size_t>(i));
       for (const int* jp = j0; jp != je; ++jp) {
         const int j = *jp;
-        const auto ju = static_cast<std::size_t>(j);
-        const double rs = ri + in.radius[ju];
-        const double cut = rs + skin;
-        const double d2 = (in.position[ju] - xi).squaredNorm();
-        bool pair = !(frozen_i && (in.flags[ju] & kFrozen));
-        if (bodies) pair &= body_i < 0 || in.body[ju] != body_i;
-        const bool keep = pair && d2 < cut * cut;
+        const bool keep = listed(si, i, j);
         lo[n_same] = std::min(i, j);
         hi[n_same] = std::max(i, j);
         n_same += keep ? 1 : 0;
-        if (pair && !keep && d2 < (cut + shell) * (cut + shell)) watch(i, j, d2, rs);
       }
     }
   };
@@ -301,9 +311,8 @@ void NeighborList::build(const NeighborInput& in) {
     const int lp = particle_level_[p];
     if (lp < 0) continue;
     const Vec3 xp = in.position[p];
-    const double rp = in.radius[p];
     const bool frozen_p = (in.flags[p] & kFrozen) != 0;
-    const int body_p = bodies ? in.body[p] : -1;
+    const Seen sp = seen_from(p);
     const int sb = same_offsets_[p];
     const int se = same_offsets_[p + 1];
     std::copy(same_partner_.begin() + sb, same_partner_.begin() + se, cand);
@@ -311,16 +320,8 @@ void NeighborList::build(const NeighborInput& in) {
     auto scan = [&](const int* js, const int* je) {
       for (; js != je; ++js) {
         const int j = *js;
-        const auto ju = static_cast<std::size_t>(j);
-        const double rs = rp + in.radius[ju];
-        const double cut = rs + skin;
-        const double d2 = (in.position[ju] - xp).squaredNorm();
-        bool pair = !(frozen_p && (in.flags[ju] & kFrozen));
-        if (bodies) pair &= body_p < 0 || in.body[ju] != body_p;
-        const bool keep = pair && d2 < cut * cut;
         cand[n_cand] = j;
-        n_cand += keep ? 1 : 0;
-        if (pair && !keep && d2 < (cut + shell) * (cut + shell)) watch(static_cast<int>(p), j, d2, rs);
+        n_cand += listed(sp, static_cast<int>(p), j) ? 1 : 0;
       }
     };
     for (std::size_t l = static_cast<std::size_t>(lp) + 1; l < grids_.size(); ++l) {
