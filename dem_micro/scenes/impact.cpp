@@ -296,7 +296,8 @@ ImpactSweep run_impact_sweep(const Agglomerate& agg, const ImpactDef& def, const
   sweep.impacts.resize(static_cast<std::size_t>(total));
   std::exception_ptr error;
   int done = 0;
-  const int threads = def.threads > 0 ? def.threads : omp_get_max_threads();
+  // No more threads than impacts: an idle thread would only wait at the loop's barrier.
+  const int threads = std::max(1, std::min(def.threads > 0 ? def.threads : omp_get_max_threads(), total));
   // Each impact is serial and seeded by its own indices; dynamic scheduling only changes which
   // thread runs it, never its numbers.
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
