@@ -138,12 +138,42 @@ void add_carrier_set_keys(config::Schema& s, const std::string& what) {
                    "carrier in id order"});
 }
 
+namespace {
+
+// The carriers `carrier.names` selects from a set whose carriers are `in_set` (id order): names,
+// or ids (indices in the set) unless a carrier is called so; absent or ["all"]: all of them.
+// Unknown ones are errors at carrier.names, all reported together, naming `set`.
+std::vector<std::string> selected_carriers(const config::Config& cfg, const std::vector<std::string>& in_set,
+                                           const std::string& set) {
+  const bool all = !cfg.has("carrier.names") || (cfg.strings("carrier.names").size() == 1 && cfg.strings("carrier.names")[0] == "all");
+  std::vector<std::string> names = all ? in_set : cfg.strings("carrier.names");
+  if (names.empty()) throw config::InputError({cfg.error("carrier.names", "at least one carrier name is needed")});
+  std::vector<config::Diagnostic> errors;
+  for (std::string& given : names) {
+    if (std::find(in_set.begin(), in_set.end(), given) != in_set.end()) continue;
+    const bool digits = !given.empty() && given.find_first_not_of("0123456789") == std::string::npos;
+    if (digits && given.size() < 9 && std::stoul(given) < in_set.size()) {
+      given = in_set[std::stoul(given)];
+      continue;
+    }
+    std::string known;
+    for (const auto& n : in_set) known += (known.empty() ? "" : ", ") + n;
+    errors.push_back(cfg.error("carrier.names", set + ": unknown carrier '" + given + "' (the set has: " + known + ")"));
+  }
+  if (!errors.empty()) throw config::InputError(errors);
+  return names;
+}
+
+}  // namespace
+
 std::filesystem::path carrier_set_file(const config::Config& cfg, const std::filesystem::path& out_path) {
   const std::filesystem::path set = cfg.string("carrier.set");
   if (!std::filesystem::exists(set)) throw config::InputError({cfg.error("carrier.set", set.string() + ": file not found")});
   if (set.extension() != ".toml") return set;
   const Command carriers = make_carriers_command();
   const config::Config ccfg = config::load_config(carriers.schema(), set, {"output.meshes=false"});
+  // The names are checked before the set is built, so a bad one leaves no set file behind.
+  selected_carriers(cfg, ccfg.tables("carriers"), set.string());
   CommonOptions copts;
   copts.config_file = set;
   copts.output = out_path.parent_path() / (out_path.stem().string() + "_carriers.h5");
@@ -154,25 +184,15 @@ std::filesystem::path carrier_set_file(const config::Config& cfg, const std::fil
 }
 
 std::vector<io::StoredCarrier> read_carrier_set(const config::Config& cfg, const std::filesystem::path& file) {
-  std::vector<std::string> names;
+  std::vector<std::string> in_file;
   try {
-    names = io::carrier_names(file);
+    in_file = io::carrier_names(file);
   } catch (const std::invalid_argument& e) {
     throw config::InputError({cfg.error("carrier.set", e.what())});
   }
-  const bool all = !cfg.has("carrier.names") || (cfg.strings("carrier.names").size() == 1 && cfg.strings("carrier.names")[0] == "all");
-  const std::vector<std::string> in_file = names;
-  if (!all) names = cfg.strings("carrier.names");
-  if (names.empty()) throw config::InputError({cfg.error("carrier.names", "at least one carrier name is needed")});
   std::vector<io::StoredCarrier> out;
   std::vector<config::Diagnostic> errors;
-  for (const auto& given : names) {
-    // A carrier id (its index in the set) stands for its name, unless a carrier is called so.
-    std::string name = given;
-    const bool digits = !given.empty() && given.find_first_not_of("0123456789") == std::string::npos;
-    if (digits && std::find(in_file.begin(), in_file.end(), given) == in_file.end() && given.size() < 9 &&
-        std::stoul(given) < in_file.size())
-      name = in_file[std::stoul(given)];
+  for (const auto& name : selected_carriers(cfg, in_file, file.string())) {
     try {
       out.push_back(io::read_carrier(file, name));
     } catch (const std::invalid_argument& e) {

@@ -166,6 +166,26 @@ TEST(ImpactCarriers, CarriersConfigIsBuiltOnTheFly) {
             io::read_carrier(carrier_set(), "long").body.radii);
 }
 
+TEST(ImpactCarriers, UnknownCarrierOfACarriersConfigBuildsNothing) {
+  // The names are checked against the config's [carriers.<name>] tables before the set is built:
+  // the error names the .toml, and neither the intermediate set nor the result is written.
+  const fs::path out = scratch("fly_bad.h5");
+  fs::remove(out);
+  fs::remove(scratch("fly_bad_carriers.h5"));
+  try {
+    test_support::run_json(make_impact_command(), kQuickstart, out,
+                           small(carriers_config().string(), {"carrier.names=[\"long\", \"cube\", \"5\"]"}), 1);
+    FAIL() << "an unknown carrier must be refused";
+  } catch (const config::InputError& e) {
+    const std::string what = e.what();
+    for (const std::string& part : {carriers_config().string(), std::string("carrier.names"), std::string("'cube'"),
+                                    std::string("'5'"), std::string("round, long")})
+      EXPECT_NE(what.find(part), std::string::npos) << part << " not in: " << what;
+  }
+  EXPECT_FALSE(fs::exists(scratch("fly_bad_carriers.h5")));
+  EXPECT_FALSE(fs::exists(out));
+}
+
 TEST(ImpactCarriers, UnknownCarrierNameIsALocatedError) {
   const Command cmd = make_impact_command();
   const fs::path cfg_file = scratch("unknown.toml");
