@@ -209,16 +209,7 @@ DispersionResult run_dispersion(const DispersionDef& def, const DispersionProgre
   for (const V3& x : x0) world.add_sphere(SphereDef{.species = 0, .position = x});
   int carrier = n;  // the sphere, or the first sub-sphere
   if (body) {
-    const DispersionCarrier& c = *def.body;
-    BodyDef b;
-    b.species = 1;
-    b.offsets = c.offsets;
-    b.radii = c.radii;
-    b.site_work_of_adhesion = c.site_work_of_adhesion;
-    b.mass = c.mass;
-    b.principal_inertia = c.principal_inertia;
-    b.frozen = true;
-    world.add_body(b);
+    world.add_body(body_def(*def.body, 1, true));
   } else {
     carrier = world.add_sphere(SphereDef{.species = 1, .position = V3::Zero(), .frozen = true});
   }

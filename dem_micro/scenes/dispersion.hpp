@@ -19,6 +19,7 @@
 #pragma once
 
 #include "dem_micro/dem.hpp"
+#include "dem_micro/scenes/carrier_body.hpp"
 #include "dem_micro/scenes/dispersion_metrics.hpp"
 
 #include <array>
@@ -33,16 +34,7 @@ namespace admix::dem {
 
 // A rigid multisphere carrier: sub-spheres in the body (principal) frame, centre of mass at the
 // origin; mass and inertia from its template (mesh or union grid, never summed spheres).
-struct DispersionCarrier {
-  std::string name;
-  std::vector<Eigen::Vector3d> offsets;  // m
-  std::vector<double> radii;             // m
-  std::vector<double> site_work_of_adhesion;  // optional per sub-sphere Gamma (BodyDef), J/m^2
-  double site_energy_median = 0.0;       // the log-normal they were drawn from (0: none given)
-  double site_energy_geometric_sd = 1.0;
-  double mass = 0.0;                     // kg
-  Eigen::Vector3d principal_inertia = Eigen::Vector3d::Zero();  // kg m^2
-};
+using DispersionCarrier = CarrierBody;
 
 // Radius of the smallest sphere about the centre of mass that holds every sub-sphere.
 double bounding_radius(const DispersionCarrier& c);

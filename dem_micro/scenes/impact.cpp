@@ -168,15 +168,7 @@ ImpactOutcome run_impact(const Agglomerate& agg, const ImpactDef& def, int speed
   }
   for (const auto& x : agg.positions) world.add_sphere(SphereDef{.species = 0, .position = x + shift, .velocity = speed * dir});
   if (body) {
-    BodyDef b;
-    b.species = 1;
-    b.offsets = body->offsets;
-    b.radii = body->radii;
-    b.site_work_of_adhesion = body->site_work_of_adhesion;
-    b.mass = body->mass;
-    b.principal_inertia = body->principal_inertia;
-    b.frozen = true;
-    world.add_body(b);
+    world.add_body(body_def(*body, 1, true));
   } else {
     world.add_sphere(SphereDef{.species = 1, .position = V3::Zero(), .frozen = true});
   }

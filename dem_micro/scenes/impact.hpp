@@ -23,6 +23,7 @@
 
 #include "dem_micro/dem.hpp"
 #include "dem_micro/scenes/agglomerate.hpp"
+#include "dem_micro/scenes/carrier_body.hpp"
 #include "dem_micro/shapes/triangle_mesh.hpp"
 #include "records/impact_record.hpp"
 
@@ -35,14 +36,8 @@
 namespace admix::dem {
 
 // A multisphere target carrier, posed: body frame = world frame, centre of mass at the origin.
-struct CarrierTarget {
-  std::string name;
+struct CarrierTarget : CarrierBody {
   int id = 0;                              // index in its carrier set
-  std::vector<Eigen::Vector3d> offsets;    // sub-sphere centres, body frame, m
-  std::vector<double> radii;               // m
-  std::vector<double> site_work_of_adhesion;  // optional per sub-sphere Gamma (BodyDef), J/m^2
-  double mass = 0.0;                       // kg (unused by a frozen body, checked by the engine)
-  Eigen::Vector3d principal_inertia = Eigen::Vector3d::Zero();
   shapes::TriangleMesh mesh;               // the carrier surface in the body frame (peak size)
   double equivalent_radius = 0.0;          // volume-equivalent radius, m (peak-size reference sphere)
   std::vector<std::string> descriptor_names;

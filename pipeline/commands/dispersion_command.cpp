@@ -137,18 +137,7 @@ dem::DispersionDef read_def(const config::Config& c) {
 // The set's carriers as dispersion carriers (selection and errors: read_carrier_set).
 std::vector<dem::DispersionCarrier> read_carriers(const config::Config& cfg, const std::filesystem::path& file) {
   std::vector<dem::DispersionCarrier> out;
-  for (const io::StoredCarrier& sc : read_carrier_set(cfg, file)) {
-    dem::DispersionCarrier c;
-    c.name = sc.name;
-    c.offsets = sc.body.offsets;
-    c.radii = sc.body.radii;
-    c.site_work_of_adhesion = sc.body.site_surface_energy;
-    c.site_energy_median = sc.body.site_energy_median;
-    c.site_energy_geometric_sd = sc.body.site_energy_geometric_sd;
-    c.mass = sc.body.mass;
-    c.principal_inertia = sc.body.principal_inertia;
-    out.push_back(std::move(c));
-  }
+  for (const io::StoredCarrier& sc : read_carrier_set(cfg, file)) out.push_back(io::carrier_body(sc));
   return out;
 }
 

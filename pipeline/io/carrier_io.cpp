@@ -110,15 +110,23 @@ dem::shapes::TriangleMesh body_frame_mesh(const StoredCarrier& carrier) {
   return m;
 }
 
+dem::CarrierBody carrier_body(const StoredCarrier& carrier) {
+  dem::CarrierBody c;
+  c.name = carrier.name;
+  c.offsets = carrier.body.offsets;
+  c.radii = carrier.body.radii;
+  c.site_work_of_adhesion = carrier.body.site_surface_energy;
+  c.site_energy_median = carrier.body.site_energy_median;
+  c.site_energy_geometric_sd = carrier.body.site_energy_geometric_sd;
+  c.mass = carrier.body.mass;
+  c.principal_inertia = carrier.body.principal_inertia;
+  return c;
+}
+
 dem::CarrierTarget impact_target(const StoredCarrier& carrier) {
   dem::CarrierTarget t;
-  t.name = carrier.name;
+  static_cast<dem::CarrierBody&>(t) = carrier_body(carrier);
   t.id = carrier.id;
-  t.offsets = carrier.body.offsets;
-  t.radii = carrier.body.radii;
-  t.site_work_of_adhesion = carrier.body.site_surface_energy;
-  t.mass = carrier.body.mass;
-  t.principal_inertia = carrier.body.principal_inertia;
   t.mesh = body_frame_mesh(carrier);
   t.equivalent_radius = 0.5 * carrier.equivalent_diameter;
   t.descriptor_names = carrier.descriptor_names;

@@ -38,8 +38,10 @@ StoredCarrier read_carrier(const std::filesystem::path& file, const std::string&
 // the frame of the template's sub-sphere offsets: x_body = q^-1 (x_mesh - c).
 dem::shapes::TriangleMesh body_frame_mesh(const StoredCarrier& carrier);
 
-// The impact scene's target: sub-spheres, mass properties, the body-frame mesh, R_eq and the
-// descriptor row.
+// The carrier's sub-spheres, site energies and mass properties, as the scenes take them.
+dem::CarrierBody carrier_body(const StoredCarrier& carrier);
+
+// The impact scene's target: carrier_body, the body-frame mesh, R_eq and the descriptor row.
 dem::CarrierTarget impact_target(const StoredCarrier& carrier);
 
 }  // namespace admix::pipeline::io

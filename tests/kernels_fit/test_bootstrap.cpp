@@ -115,6 +115,16 @@ TEST(Bootstrap, DeterministicForASeedAndIndependentOfThreads) {
   EXPECT_EQ(one.beta_ci.high, other.beta_ci.high);
 }
 
+// The mean's and the variance's intervals come from the profile likelihood and contain them.
+void expect_moment_profile_intervals(const records::BoundedFit& f) {
+  EXPECT_EQ(f.mean_ci_method, records::IntervalMethod::ProfileLikelihood);
+  EXPECT_EQ(f.variance_ci_method, records::IntervalMethod::ProfileLikelihood);
+  EXPECT_LT(f.mean_ci.low, f.mean);
+  EXPECT_GT(f.mean_ci.high, f.mean);
+  EXPECT_LT(f.variance_ci.low, f.variance);
+  EXPECT_GT(f.variance_ci.high, f.variance);
+}
+
 TEST(Bootstrap, ProfileIntervalOfTheShapesIsTheWaldIntervalAtLargeN) {
   // At n = 3000 the log-likelihood is close to quadratic in (a, b): the likelihood-ratio interval
   // approaches a_hat -/+ 1.96 se with se from the observed information. Tolerance: 3 % of the
@@ -128,12 +138,7 @@ TEST(Bootstrap, ProfileIntervalOfTheShapesIsTheWaldIntervalAtLargeN) {
   const records::BoundedFit f = fit_bounded(s, BoundedFamily::Beta, o, 1);
   ASSERT_EQ(f.alpha_ci_method, records::IntervalMethod::ProfileLikelihood);
   ASSERT_EQ(f.beta_ci_method, records::IntervalMethod::ProfileLikelihood);
-  EXPECT_EQ(f.mean_ci_method, records::IntervalMethod::ProfileLikelihood);
-  EXPECT_EQ(f.variance_ci_method, records::IntervalMethod::ProfileLikelihood);
-  EXPECT_LT(f.mean_ci.low, f.mean);
-  EXPECT_GT(f.mean_ci.high, f.mean);
-  EXPECT_LT(f.variance_ci.low, f.variance);
-  EXPECT_GT(f.variance_ci.high, f.variance);
+  expect_moment_profile_intervals(f);
   const double z = 1.959963984540054;
   const double values[2] = {f.alpha, f.beta};
   const records::Interval cis[2] = {f.alpha_ci, f.beta_ci};
@@ -166,12 +171,7 @@ TEST(Bootstrap, ProfileIntervalsOfATightSample) {
   EXPECT_GT(f.alpha + f.beta, 150.0);
   EXPECT_EQ(f.alpha_ci_method, records::IntervalMethod::ProfileLikelihood);
   EXPECT_EQ(f.beta_ci_method, records::IntervalMethod::ProfileLikelihood);
-  EXPECT_EQ(f.mean_ci_method, records::IntervalMethod::ProfileLikelihood);
-  EXPECT_EQ(f.variance_ci_method, records::IntervalMethod::ProfileLikelihood);
-  EXPECT_LT(f.mean_ci.low, f.mean);
-  EXPECT_GT(f.mean_ci.high, f.mean);
-  EXPECT_LT(f.variance_ci.low, f.variance);
-  EXPECT_GT(f.variance_ci.high, f.variance);
+  expect_moment_profile_intervals(f);
   // The mean's interval is close to mean -/+ 1.96 sd / sqrt(n) here (sd 0.03, n 30): +-0.011.
   EXPECT_NEAR(f.mean_ci.high - f.mean_ci.low, 2 * 1.96 * std::sqrt(f.variance / 30.0), 0.15 * 2 * 1.96 * std::sqrt(f.variance / 30.0));
 }

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 
 namespace admix::dem::test {
 
@@ -29,6 +30,15 @@ const Agglomerate& small_lattice_agglomerate() {
     return build_agglomerate(d);
   }();
   return a;
+}
+
+std::string dispersion_error(const DispersionDef& d) {
+  try {
+    validate_dispersion(d);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "no error";
 }
 
 DispersionDef small_dispersion_def(int n_drug, double drug_rolling_friction) {

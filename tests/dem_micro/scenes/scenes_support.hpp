@@ -7,6 +7,8 @@
 #include "dem_micro/scenes/agglomerate.hpp"
 #include "dem_micro/scenes/dispersion.hpp"
 
+#include <string>
+
 namespace admix::dem::test {
 
 // 5 um diameter, rho 1500, E 1e8, nu 0.3, e 0.5, mu_s 0.5, Gamma 0.02 J/m^2.
@@ -19,6 +21,9 @@ const Agglomerate& small_lattice_agglomerate();
 // sphere (E 1 GPa), n_drug drug of 1.5 um (E 100 MPa, Gamma 0.004 J/m^2: drug near the far pole
 // comes off at a few m/s, rolling friction as given), 10 GPa wall, seed 7.
 DispersionDef small_dispersion_def(int n_drug, double drug_rolling_friction = 0.0);
+
+// The message validate_dispersion gives for d, or "no error".
+std::string dispersion_error(const DispersionDef& d);
 
 // W = -integral of F_ne d delta along the attached branch from a0 (delta = 0) to a_min
 // (delta = -delta_C), by Simpson's rule on 20000 intervals of the contact radius.

@@ -6,6 +6,8 @@
 #include "dem_micro/scenes/agglomerate.hpp"
 #include "dem_micro/scenes/metrics.hpp"
 
+#include "scenes_support.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,15 +16,7 @@
 namespace admix::dem {
 namespace {
 
-Species primary() {
-  Species s;
-  s.name = "drug";
-  s.radius = 2.5e-6;
-  s.density = 1500.0;
-  s.material = Material{.youngs_modulus = 1e8, .poisson_ratio = 0.3, .restitution = 0.5, .sliding_friction = 0.5};
-  s.work_of_adhesion = 0.02;
-  return s;
-}
+Species primary() { return test::impact_drug(); }
 
 TEST(Agglomerate, AnchorLatticeKeepsBondsAndPacking) {
   AgglomerateDef d;

@@ -112,14 +112,7 @@ TEST(Dispersion, EnergyRatioOfATwoParticleUnitMatchesHandComputation) {
 }
 
 TEST(Dispersion, BadInputIsRefusedByName) {
-  auto message = [](const DispersionDef& d) {
-    try {
-      validate_dispersion(d);
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
+  const auto message = test::dispersion_error;
   DispersionDef d = small_def(0);
   EXPECT_NE(message(d).find("at least one drug"), std::string::npos) << message(d);
   d = small_def(10);

@@ -324,14 +324,7 @@ TEST(DispersionMultisphere, LayersAndLogStatistics) {
 }
 
 TEST(DispersionMultisphere, BadBodiesAreRefusedByName) {
-  auto message = [](const DispersionDef& d) {
-    try {
-      validate_dispersion(d);
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
+  const auto message = test::dispersion_error;
   DispersionDef d = small_def(10);
   d.body = raspberry();
   EXPECT_EQ(message(d), "no error");
