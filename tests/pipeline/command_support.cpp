@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 
 namespace admix::pipeline::test_support {
 
@@ -28,6 +29,16 @@ std::string run_json(const Command& cmd, const std::filesystem::path& config_fil
   EXPECT_EQ(rc, 0);
   const auto start = text.rfind('{');
   return start == std::string::npos ? std::string() : text.substr(start);
+}
+
+std::filesystem::path two_carriers_config(const std::filesystem::path& path, bool site_energies) {
+  std::ofstream(path) << "job = \"carriers\"\nseed = 3\n[output]\nfile = \"set.h5\"\nmeshes = false\n"
+                         "[generation]\nequivalent_diameter = \"40 um\"\nn_max = 8\nicosphere_level = 3\n"
+                         "[metrics]\nconvexity = false\n"
+                         "[multisphere]\nskip_distance = \"1 um\"\nmin_radius = \"1.5 um\"\nmax_spheres = 60\ngrid_cells = 32\n"
+                      << (site_energies ? "[body]\nsite_energy_median = \"0.01 J/m^2\"\nsite_energy_geometric_sd = 1.5\n" : "")
+                      << "[carriers.round]\nshape = \"sphere\"\nicosphere_level = 5\n[carriers.long]\nd2 = 0.1\n";
+  return path;
 }
 
 double json_number(const std::string& json, const std::string& key) {

@@ -19,6 +19,11 @@ std::string run_json(const Command& cmd, const std::filesystem::path& config_fil
 // A file `name` in the scratch folder <build>/test_scratch/<folder> (created on demand).
 std::filesystem::path scratch_file(const std::string& folder, const std::string& name);
 
+// A carriers config at `path` for two coarse 40 um carriers, a sphere (id 0, "round") and a
+// D2 = 0.1 body (id 1, "long"), 8 harmonics, at most 60 sub-spheres; with `site_energies`,
+// every sub-sphere gets a log-normal site Gamma (median 0.01 J/m^2, gsd 1.5). Returns path.
+std::filesystem::path two_carriers_config(const std::filesystem::path& path, bool site_energies);
+
 // The number after "key": in a flat JSON line (a test failure and NaN when it is absent).
 double json_number(const std::string& json, const std::string& key);
 

@@ -49,16 +49,7 @@ std::vector<std::string> small(std::vector<std::string> more = {}) {
 
 // Two coarse 40 um carriers: a sphere (one sub-sphere) and a D2 = 0.1 body, every sub-sphere
 // with a log-normal site Gamma (median 0.01 J/m^2, gsd 1.5).
-fs::path carriers_config() {
-  const fs::path p = scratch("set.toml");
-  std::ofstream(p) << "job = \"carriers\"\nseed = 3\n[output]\nfile = \"set.h5\"\nmeshes = false\n"
-                      "[generation]\nequivalent_diameter = \"40 um\"\nn_max = 8\nicosphere_level = 3\n"
-                      "[metrics]\nconvexity = false\n"
-                      "[multisphere]\nskip_distance = \"1 um\"\nmin_radius = \"1.5 um\"\nmax_spheres = 60\ngrid_cells = 32\n"
-                      "[body]\nsite_energy_median = \"0.01 J/m^2\"\nsite_energy_geometric_sd = 1.5\n"
-                      "[carriers.round]\nshape = \"sphere\"\nicosphere_level = 5\n[carriers.long]\nd2 = 0.1\n";
-  return p;
-}
+fs::path carriers_config() { return test_support::two_carriers_config(scratch("set.toml"), true); }
 
 TEST(DispersionCommand, SphereConfigWritesUnitRunsAndSummary) {
   const fs::path out = scratch("sphere.h5");

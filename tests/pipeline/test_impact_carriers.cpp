@@ -34,15 +34,7 @@ fs::path scratch(const std::string& name) { return test_support::scratch_file("i
 const fs::path kQuickstart = fs::path(ADMIX_SOURCE_DIR) / "configs" / "quickstart.toml";
 
 // Two coarse 40 um carriers: a sphere (id 0) and a D2 = 0.1 body (id 1).
-fs::path carriers_config() {
-  const fs::path p = scratch("set.toml");
-  std::ofstream(p) << "job = \"carriers\"\nseed = 3\n[output]\nfile = \"set.h5\"\nmeshes = false\n"
-                      "[generation]\nequivalent_diameter = \"40 um\"\nn_max = 8\nicosphere_level = 3\n"
-                      "[metrics]\nconvexity = false\n"
-                      "[multisphere]\nskip_distance = \"1 um\"\nmin_radius = \"1.5 um\"\nmax_spheres = 60\ngrid_cells = 32\n"
-                      "[carriers.round]\nshape = \"sphere\"\nicosphere_level = 5\n[carriers.long]\nd2 = 0.1\n";
-  return p;
-}
+fs::path carriers_config() { return test_support::two_carriers_config(scratch("set.toml"), false); }
 
 const fs::path& carrier_set() {
   static const fs::path set = [] {
