@@ -10,10 +10,8 @@ set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
 build=${1:-$root/build}
-cmake --build "$build" --target admix_dem_engine
+"$here/build_engine_throughput.sh" "$build"
 exe="$build/engine_throughput"
-c++ -std=c++20 -O3 -DNDEBUG -fopenmp -I"$root" -isystem /usr/include/eigen3 "$here/engine_throughput.cpp" \
-  "$build/dem_micro/libadmix_dem_engine.a" "$build/dem_micro/libadmix_dem_contact.a" -o "$exe"
 echo "nproc $(nproc) load $(cut -d' ' -f1-3 /proc/loadavg)"
 for r in 1 2 3; do
   for t in 1 2; do echo "3912 threads $t: $("$exe" 49e-6 20000 $t | grep impact)"; done

@@ -9,13 +9,8 @@ here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
 build=${1:-$root/build}
 reps=${REPS:-3}
-cmake --build "$build" --target admix_dem_engine
+"$here/build_engine_throughput.sh" "$build"
 exe="$build/engine_throughput"
-# The headers of the build's own sources (its CMakeCache.txt), so that the benchmark matches the
-# library it links.
-src=$(sed -n 's/^CMAKE_HOME_DIRECTORY:INTERNAL=//p' "$build/CMakeCache.txt")
-c++ -std=c++20 -O3 -DNDEBUG -fopenmp -I"${src:-$root}" -isystem /usr/include/eigen3 "$here/engine_throughput.cpp" \
-  "$build/dem_micro/libadmix_dem_engine.a" "$build/dem_micro/libadmix_dem_contact.a" -o "$exe"
 for r in $(seq "$reps"); do
   for shell in 0 2.5e-7 5e-7 7.5e-7 1e-6 1.5e-6; do
     printf "round %s skin 2.5e-7 shell %-7s " "$r" "$shell"
