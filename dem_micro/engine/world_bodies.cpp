@@ -227,13 +227,11 @@ void World::integrate_bodies_first(StepContext& ctx, Displacements& moved) {
   const double h = 0.5 * ctx.dt;
   for (Body& b : bodies_) {
     if (b.frozen || b.removed) {
-      // At rest (and unmoved since the build): the prediction is the velocity.
-      for (int k = 0; k < b.count; ++k) {
-        const std::size_t p = u(b.first + k);
-        vp_[p] = v_[p];
-        wp_[p] = w_[p];
-        moved.add(x_[p] - x_build_[p]);
-      }
+      // At rest where the list was built (a pose change or a freeze forces a rebuild, and a freeze
+      // or an added body makes the next step start from current_velocities_as_predicted): every
+      // sub-sphere's displacement is zero and its prediction the zero velocity. One zero stands for
+      // them all in the displacement bounds.
+      moved.add(Vec3::Zero());
       continue;
     }
     first_half(b.state, b.wrench.force, b.wrench.torque, ctx.dt);
