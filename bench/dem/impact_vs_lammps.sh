@@ -4,34 +4,48 @@
 # agglomerate of 480 (24.5 um lattice sphere) or 3912 (49 um) primaries of 5 um shot at 3 m/s at a
 # frozen 100 um sphere, dt 5 ns, 20000 impact steps, one thread each, in LAMMPS (Debian `lmp`,
 # bench/dem/lammps/in.impact) and admix (configs/bench/impact_<n>.toml).
-# Prints, per scene: particle-steps/s of the impact phase (primaries x steps / wall time of that
-# phase) of both codes and their ratio, peak memory (maximum resident set, /usr/bin/time -v), and
-# damage ratio, capture ratio and largest fragment of both codes, all computed by the same
-# definitions from start/final particle dumps (bench/dem/lammps/dump_metrics.cpp), under each
-# code's own break distance (LAMMPS 0.48 delta_C, admix delta_C), plus admix's own metrics
-# from its contact list.
+# Each code is first scanned over its own settings (one run each): LAMMPS over its neighbour skin
+# and neighbour style (bin, multi), admix over its skin and watch shell. Then, per scene, REPS
+# alternating runs at an equal skin (SKIN in both, LAMMPS bin) and REPS alternating runs of each
+# code at its best setting of the scan. Prints both settings, both rates (particle-steps per CPU
+# second of the impact phase, primaries x steps / time of that phase), the best-against-best
+# ratio and the equal-skin ratio; and, for the best-against-best runs, peak memory (maximum
+# resident set, /usr/bin/time -v), damage ratio, capture ratio and largest fragment of both codes,
+# all computed by the same definitions from start/final particle dumps
+# (bench/dem/lammps/dump_metrics.cpp), under each code's own break distance (LAMMPS 0.48 delta_C,
+# admix delta_C), plus admix's own metrics from its contact list.
 #
 # Usage: bench/dem/impact_vs_lammps.sh [478|3912 ...]     (default: both)
 # Environment: BUILD_DIR (default build-bench), OUT_DIR (default /tmp/admix_impact_bench),
 #              LAMMPS_BOUND (m: shrink-wrapped box, the default; f: fixed box wide enough for the
 #              whole run, very slow in this LAMMPS version, see BENCHMARKS.md),
-#              LAMMPS_NEIGH (bin, the default and the faster here; multi: per-type bins),
-#              REPS (alternating runs of both codes, default 3; rates are medians),
-#              SKIN (Verlet skin of both codes in m, default 2.5e-7 as the configs),
-#              WATCH (admix's watch shell in m; default: the engine's automatic 3 x skin).
-# Throughput is given per wall second (as LAMMPS's loop time) and per CPU second of the impact
-# phase (LAMMPS: its "% CPU use" times the loop time; admix: the thread's CPU clock), since on a
-# shared machine other processes take cores; the ratio uses CPU seconds.
+#              LAMMPS_SKINS (m, default "2.5e-7 5e-7 1e-6 1.5e-6 2e-6 3e-6"),
+#              LAMMPS_STYLES (default "bin multi"),
+#              ADMIX_SKINS (m, default "2.5e-7 5e-7 1e-6"), ADMIX_WATCH (m or auto, default "auto 0"),
+#              SCAN_LIMIT (a LAMMPS scan run longer than this x the fastest so far, plus 30 s, is
+#              stopped; default 3),
+#              REPS (alternating runs of both codes per comparison, default 3; rates are medians),
+#              SKIN (the equal skin of both codes in m, default 2.5e-7 as the configs),
+#              WATCH (admix's watch shell at the equal skin, m; default: the engine's automatic 3 x skin),
+#              BEFORE_BUILD_DIR (a build of an earlier commit, with admix built: its runs alternate with
+#              the others at each compared setting, and its median rate and after / before are printed).
+# Rates are per CPU second (LAMMPS: its "% CPU use" times the loop time; admix: the thread's CPU
+# clock), since on a shared machine other processes take cores; wall rates are printed beside them.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 BUILD_DIR="${BUILD_DIR:-$ROOT/build-bench}"
 OUT_DIR="${OUT_DIR:-/tmp/admix_impact_bench}"
 LAMMPS_BOUND="${LAMMPS_BOUND:-m}"
-LAMMPS_NEIGH="${LAMMPS_NEIGH:-bin}"
+LAMMPS_SKINS="${LAMMPS_SKINS:-2.5e-7 5e-7 1e-6 1.5e-6 2e-6 3e-6}"
+LAMMPS_STYLES="${LAMMPS_STYLES:-bin multi}"
+ADMIX_SKINS="${ADMIX_SKINS:-2.5e-7 5e-7 1e-6}"
+ADMIX_WATCH="${ADMIX_WATCH:-auto 0}"
+SCAN_LIMIT="${SCAN_LIMIT:-3}"
 REPS="${REPS:-3}"
 SKIN="${SKIN:-2.5e-7}"
 WATCH="${WATCH:-}"
+BEFORE_BUILD_DIR="${BEFORE_BUILD_DIR:-}"
 SCENES=("$@")
 [ ${#SCENES[@]} -eq 0 ] && SCENES=(478 3912)
 PY=/usr/bin/python3
@@ -76,7 +90,66 @@ for path, frame, fine_only in ((start, 0, True), (final, -1, False)):
 PYEOF
 }
 
-declare -a TABLE
+# One LAMMPS run of scene $n at skin $1 and neighbour style $2, stopped after $3 s (0: never);
+# sets L_CPU (particle-steps per CPU-s of the impact phase, "" when stopped), L_WALL, L_BUILDS.
+run_lammps() {
+  local skin=$1 style=$2 limit=$3
+  local args=(-var R_agg "$R" -var outdir "$D" -var bound "$LAMMPS_BOUND" -var nstyle "$style" -var skin "$skin")
+  [ "$LAMMPS_BOUND" = m ] && args+=(-var L "$L")
+  L_CPU=""; L_WALL=""; L_BUILDS=""
+  local tl=()
+  [ "$limit" != 0 ] && tl=(timeout "$limit")
+  if ! ( cd "$D" && "${tl[@]}" /usr/bin/time -v lmp -in "$ROOT/bench/dem/lammps/in.impact" "${args[@]}" \
+        -log "$D/log.lammps" > "$D/lammps.out" 2> "$D/lammps.time" ); then
+    return 0
+  fi
+  local loop nf steps pct
+  loop=$(grep "^Loop time of" "$D/lammps.out" | tail -1 | awk '{print $4}')
+  nf=$(awk '/^ADMIX_BENCH impact/ {print $4}' "$D/lammps.out")
+  steps=$(awk '/^ADMIX_BENCH impact/ {print $6}' "$D/lammps.out")
+  pct=$(grep "% CPU use" "$D/lammps.out" | tail -1 | awk '{sub("%", "", $1); print $1}')
+  L_WALL=$($PY -c "print($nf * $steps / $loop)")
+  L_CPU=$($PY -c "print($nf * $steps / ($loop * $pct / 100.0))")
+  L_BUILDS=$(grep "Neighbor list builds" "$D/lammps.out" | tail -1 | awk '{print $5}')
+}
+# One admix run at skin $1 and watch shell $2 (auto: the engine's own), of the build in $3
+# (default BUILD_DIR); sets A_CPU, A_WALL.
+run_admix() {
+  local set=(--set "impact.skin=$1")
+  [ "$2" != auto ] && set+=(--set "impact.watch_shell=$2")
+  ( cd "$D" && /usr/bin/time -v "${3:-$BUILD_DIR}/admix" impact "$ROOT/configs/bench/impact_$n.toml" --threads 1 --json -q \
+      "${set[@]}" -o "$D/admix_$n.h5" > "$D/admix.json" 2> "$D/admix.time" )
+  A_WALL=$(json_field "$D/admix.json" particle_steps_per_s)
+  A_CPU=$(json_field "$D/admix.json" particle_steps_per_cpu_s)
+}
+median() { $PY -c "import statistics,sys; print(statistics.median(float(x) for x in sys.argv[1:]))" "$@"; }
+fmt() { $PY -c "import sys; print('%.3e' % float(sys.argv[1]))" "$1"; }
+
+# REPS alternating runs of the two codes at the given settings; sets M_L, M_A (median CPU rates),
+# M_LW, M_AW (wall), M_RATIO (median of the per-run ratios), M_RUNS (the ratios).
+alternate() {
+  local lskin=$1 lstyle=$2 askin=$3 awatch=$4
+  local lr=() la=() lw=() aw=() rr=() br=()
+  for rep in $(seq "$REPS"); do
+    if [ -n "$BEFORE_BUILD_DIR" ]; then
+      run_admix "$askin" "$awatch" "$BEFORE_BUILD_DIR"
+      br+=("$A_CPU")
+      echo "   run $rep: admix before ($BEFORE_BUILD_DIR) $(fmt "$A_CPU")"
+    fi
+    run_lammps "$lskin" "$lstyle" 0
+    run_admix "$askin" "$awatch"
+    lr+=("$L_CPU"); lw+=("$L_WALL"); la+=("$A_CPU"); aw+=("$A_WALL")
+    rr+=("$($PY -c "print('%.2f' % ($A_CPU / $L_CPU))")")
+    echo "   run $rep: LAMMPS $(fmt "$L_CPU") (skin $lskin, $lstyle, $L_BUILDS builds)  admix $(fmt "$A_CPU") (skin $askin, watch $awatch)  ratio ${rr[-1]}"
+  done
+  M_L=$(median "${lr[@]}"); M_A=$(median "${la[@]}"); M_LW=$(median "${lw[@]}"); M_AW=$(median "${aw[@]}")
+  M_RATIO=$(median "${rr[@]}"); M_RUNS="${rr[*]}"
+  if [ -n "$BEFORE_BUILD_DIR" ]; then
+    echo "   admix before $(fmt "$(median "${br[@]}")"), after $(fmt "$M_A"): after / before $($PY -c "print('%.3f' % ($M_A / $(median "${br[@]}")))")"
+  fi
+}
+
+declare -a TABLE SUMMARY
 for n in "${SCENES[@]}"; do
   case "$n" in
     478) R=24.5e-6 ;;
@@ -86,47 +159,61 @@ for n in "${SCENES[@]}"; do
   D="$OUT_DIR/$n"; mkdir -p "$D"
   # Smallest box holding agglomerate and target at the start; shrink-wrapping grows it.
   L=$($PY -c "print(2*$R + 2*50e-6 + 2e-6)")
-  LARGS=(-var R_agg "$R" -var outdir "$D" -var bound "$LAMMPS_BOUND" -var nstyle "$LAMMPS_NEIGH" -var skin "$SKIN")
-  ASET=(--set "impact.skin=$SKIN")
-  [ -n "$WATCH" ] && ASET+=(--set "impact.watch_shell=$WATCH")
-  [ "$LAMMPS_BOUND" = m ] && LARGS+=(-var L "$L")
 
-  # REPS alternating runs of the two codes; rates are medians over them (the machine is shared),
-  # metrics and memory from the last run (the runs are deterministic).
-  l_rates=(); l_cpu_rates=(); a_rates=(); a_cpu_rates=(); ratios=()
-  for rep in $(seq "$REPS"); do
-    echo "== LAMMPS, scene $n (box $LAMMPS_BOUND, skin $SKIN m), run $rep of $REPS"
-    ( cd "$D" && /usr/bin/time -v lmp -in "$ROOT/bench/dem/lammps/in.impact" "${LARGS[@]}" -log "$D/log.lammps" \
-        > "$D/lammps.out" 2> "$D/lammps.time" )
-    l_loop=$(grep "^Loop time of" "$D/lammps.out" | tail -1 | awk '{print $4}')
-    l_n=$(awk '/^ADMIX_BENCH impact/ {print $4}' "$D/lammps.out")
-    l_steps=$(awk '/^ADMIX_BENCH impact/ {print $6}' "$D/lammps.out")
-    l_pct=$(grep "% CPU use" "$D/lammps.out" | tail -1 | awk '{sub("%", "", $1); print $1}')
-    l_rates+=("$($PY -c "print($l_n * $l_steps / $l_loop)")")
-    l_cpu_rates+=("$($PY -c "print($l_n * $l_steps / ($l_loop * $l_pct / 100.0))")")
-    echo "== admix, scene $n (skin $SKIN m, watch shell ${WATCH:-auto}), run $rep of $REPS"
-    ( cd "$D" && /usr/bin/time -v "$BUILD_DIR/admix" impact "$ROOT/configs/bench/impact_$n.toml" --threads 1 --json -q \
-        "${ASET[@]}" -o "$D/admix_$n.h5" > "$D/admix.json" 2> "$D/admix.time" )
-    a_rates+=("$(json_field "$D/admix.json" particle_steps_per_s)")
-    a_cpu_rates+=("$(json_field "$D/admix.json" particle_steps_per_cpu_s)")
-    ratios+=("$($PY -c "print(${a_cpu_rates[-1]} / ${l_cpu_rates[-1]})")")
-    echo "   LAMMPS ${l_cpu_rates[-1]}  admix ${a_cpu_rates[-1]}  per CPU-s, ratio ${ratios[-1]}"
+  # 1. Each code's own settings, one run each. A LAMMPS setting that takes more than
+  # SCAN_LIMIT x the fastest run so far is stopped (neighbor multi on the shrink-wrapped box can
+  # take ten times as long) and listed as such.
+  l_best=""; l_best_skin=""; l_best_style=""; l_best_secs=""
+  for style in $LAMMPS_STYLES; do
+    for skin in $LAMMPS_SKINS; do
+      limit=0
+      [ -n "$l_best_secs" ] && limit=$($PY -c "print(int($SCAN_LIMIT * $l_best_secs) + 30)")
+      t0=$(date +%s.%N)
+      run_lammps "$skin" "$style" "$limit"
+      secs=$($PY -c "print($(date +%s.%N) - $t0)")
+      if [ -z "$L_CPU" ]; then
+        echo "== scan LAMMPS $n: skin $skin $style: stopped after ${limit} s"
+        continue
+      fi
+      echo "== scan LAMMPS $n: skin $skin $style: $(fmt "$L_CPU") particle-steps/CPU-s ($L_BUILDS builds, $(printf %.1f "$secs") s)"
+      if [ -z "$l_best" ] || $PY -c "import sys; sys.exit(0 if $L_CPU > $l_best else 1)"; then
+        l_best=$L_CPU; l_best_skin=$skin; l_best_style=$style; l_best_secs=$secs
+      fi
+    done
   done
-  median() { $PY -c "import statistics,sys; print(statistics.median(float(x) for x in sys.argv[1:]))" "$@"; }
-  l_rate=$(median "${l_rates[@]}"); l_cpu_rate=$(median "${l_cpu_rates[@]}")
-  a_rate=$(median "${a_rates[@]}"); a_cpu_rate=$(median "${a_cpu_rates[@]}")
+  a_best=""; a_best_skin=""; a_best_watch=""
+  for skin in $ADMIX_SKINS; do
+    for watch in $ADMIX_WATCH; do
+      run_admix "$skin" "$watch"
+      echo "== scan admix $n: skin $skin watch $watch: $(fmt "$A_CPU") particle-steps/CPU-s"
+      if [ -z "$a_best" ] || $PY -c "import sys; sys.exit(0 if $A_CPU > $a_best else 1)"; then
+        a_best=$A_CPU; a_best_skin=$skin; a_best_watch=$watch
+      fi
+    done
+  done
+
+  # 2. Equal skin (SKIN in both codes, LAMMPS bin, admix's automatic watch shell), then each at
+  # its best, REPS alternating runs each; the best-against-best runs come last, so the metrics
+  # and memory below are theirs (the runs are deterministic).
+  echo "== scene $n, equal skin $SKIN m: $REPS alternating runs"
+  alternate "$SKIN" bin "$SKIN" "${WATCH:-auto}"
+  e_ratio=$M_RATIO; e_runs=$M_RUNS; e_l=$M_L; e_a=$M_A
+  echo "== scene $n, best against best (LAMMPS skin $l_best_skin $l_best_style, admix skin $a_best_skin watch $a_best_watch): $REPS alternating runs"
+  alternate "$l_best_skin" "$l_best_style" "$a_best_skin" "$a_best_watch"
+  ratio=$M_RATIO
+  l_rate=$M_LW; l_cpu_rate=$M_L; a_rate=$M_AW; a_cpu_rate=$M_A
+  SUMMARY+=("| $n | $l_best_skin m, $l_best_style | $(fmt "$M_L") | $a_best_skin m, watch $a_best_watch | $(fmt "$M_A") | **$ratio** ($M_RUNS) | $(fmt "$e_l") | $(fmt "$e_a") | $e_ratio ($e_runs) |")
+
   l_mem=$(peak_mb "$D/lammps.time")
-  l_builds=$(grep "Neighbor list builds" "$D/lammps.out" | tail -1 | awk '{print $5}')
   "$OUT_DIR/dump_metrics" "$D/lammps_start.dump" "$D/lammps_final.dump" $E $NU $GAMMA lammps > "$D/lammps_metrics.json"
   "$OUT_DIR/dump_metrics" "$D/lammps_start.dump" "$D/lammps_final.dump" $E $NU $GAMMA admix > "$D/lammps_metrics_admixgap.json"
+  l_n=$(awk '/^ADMIX_BENCH impact/ {print $4}' "$D/lammps.out")
   a_n=$(json_field "$D/admix.json" n_primaries)
   a_mem=$(peak_mb "$D/admix.time")
   h5_to_dumps "$D/admix_$n.h5" "$D/admix_start.dump" "$D/admix_final.dump"
   "$OUT_DIR/dump_metrics" "$D/admix_start.dump" "$D/admix_final.dump" $E $NU $GAMMA admix > "$D/admix_metrics.json"
   "$OUT_DIR/dump_metrics" "$D/admix_start.dump" "$D/admix_final.dump" $E $NU $GAMMA lammps > "$D/admix_metrics_lammpsgap.json"
-  echo "   ratios of the runs: ${ratios[*]}; LAMMPS neighbour list builds: $l_builds"
 
-  ratio=$($PY -c "print('%.2f' % ($a_cpu_rate / $l_cpu_rate))")  # ratio of the medians
   TABLE+=("$($PY - "$n" "$l_n" "$a_n" "$l_rate" "$a_rate" "$ratio" "$l_mem" "$a_mem" "$l_cpu_rate" "$a_cpu_rate" "$D" << 'PYEOF'
 import json, sys
 n, ln, an, lr, ar, ratio, lm, am, lc, ac, d = sys.argv[1:12]
@@ -145,9 +232,13 @@ PYEOF
 done
 
 echo
-echo "Impact phase, one thread each; $(date -u +%F), $(uname -n), LAMMPS box $LAMMPS_BOUND, neighbor $LAMMPS_NEIGH,"
-echo "skin $SKIN m, admix watch shell ${WATCH:-auto}; medians of $REPS alternating runs"
-echo "metrics from dumps with the code's own break gap (other code's gap in parentheses); [admix contact list]"
+echo "Impact phase, one thread each; $(date -u +%F), $(uname -n), commit $(git -C "$ROOT" rev-parse --short HEAD), LAMMPS box $LAMMPS_BOUND;"
+echo "medians of $REPS alternating runs, particle-steps per CPU second (ratio: median of the per-run ratios)"
+echo "| primaries | LAMMPS best setting | LAMMPS | admix best setting | admix | best / best | LAMMPS at $SKIN m | admix at $SKIN m | equal-skin ratio |"
+echo "|---|---|---|---|---|---|---|---|---|"
+for row in "${SUMMARY[@]}"; do echo "$row"; done
+echo
+echo "The best-against-best runs: metrics from dumps with the code's own break gap (other code's gap in parentheses); [admix contact list]"
 echo "| primaries | code | N | particle-steps/s (wall) | particle-steps/CPU-s | admix/LAMMPS (CPU) | peak RSS MB | damage ratio | capture ratio | largest fragment | fragments | C_0 |"
 echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
 for row in "${TABLE[@]}"; do echo "$row"; done
