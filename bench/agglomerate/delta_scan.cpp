@@ -113,7 +113,7 @@ int main(int argc, char** argv) {
       World probe(wd);
       probe.add_sphere(SphereDef{.position = Eigen::Vector3d::Zero()});
       probe.add_sphere(SphereDef{.position = Eigen::Vector3d(2 * p.radius, 0, 0)});
-      const double delta_c = probe.contact_scale(0, 1).delta_C;
+      const double delta_c = probe.jkr_scale(0, 1).delta_C;
       for (std::size_t si = 0; si < d.speeds.size(); ++si) {
         double net = 0, broken = 0, cap = 0, lf = 0;
         int count = 0;

@@ -20,6 +20,11 @@
 //     spheres the true relative change is 4x smaller, so w_min errs on the side of switching
 //     off). w_min -> 0 as dt -> 0, so the law converges to the ideal one.
 //   mu_s = 0 skips the tangential spring, mu_r = 0 the rolling torque, Gamma = 0 the JKR solve.
+//   The hysteresis is the same for every law: touch at delta >= 0, break at delta <= -break_gap
+//   (JKR: -delta_C; 0 for the others, which part at delta < 0).
+//   The normal law is the pair's evaluator (contact_laws.hpp); for the linear spring-dashpot the
+//   dashpots and k_t are constants (F_nd = c_n v_n, F_td = c_t v_t), and the adhesive load is
+//   |F_ne + 2 F_po| with the law's pull-off force F_po (F_C for JKR, 2 pi Gamma R* for DMT, 0 else).
 //   The code is the inline kernel contact_step of contact_kernel.hpp, which the engine calls
 //   directly; here it runs with one velocity for the spring and the dashpots.
 #include "dem_micro/contact/contact_law.hpp"
@@ -30,8 +35,20 @@ namespace admix::dem {
 
 ContactResult evaluate_contact(const PairMaterial& pm, const ContactScale& cs,
                                const ContactKinematics& k, double dt, ContactHistory& history) {
-  const PairMotion motion{.dv = v3(k.v_rel), .wsum = V3{}, .w_rel = v3(k.omega_rel)};
-  return contact_step(pm, cs, k.delta, v3(k.n), motion, motion, dt, history);
+  const PairMotion motion{.dv = real3(k.v_rel), .wsum = Real3{}, .w_rel = real3(k.omega_rel)};
+  return with_law(cs.law.kind, [&](auto law) {
+    return contact_step<decltype(law)>(pm, cs, k.delta, real3(k.n), motion, motion, dt, history);
+  });
+}
+
+double contact_normal_force(const PairMaterial& pm, const ContactScale& cs, double delta) {
+  ContactHistory h;
+  return AnyLaw::normal(cs.law, pm, delta, h);
+}
+
+double contact_energy(const PairMaterial& pm, const ContactScale& cs, double delta) {
+  if (cs.break_gap > 0.0 ? delta <= -cs.break_gap : delta < 0.0) return 0.0;
+  return AnyLaw::energy(cs.law, pm, delta);
 }
 
 }  // namespace admix::dem

@@ -16,7 +16,7 @@
 // F_ne = (4/3) E* sqrt(R*) delta^(3/2), U = (8/15) E* sqrt(R*) delta^(5/2), and skips the solve.
 #include "dem_micro/contact/contact_law.hpp"
 
-#include "dem_micro/contact/contact_kernel.hpp"
+#include "dem_micro/contact/contact_laws.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -57,20 +57,20 @@ double stable_root_closed_form(double cR, double Rdelta) {
 
 }  // namespace
 
-double jkr_overlap(const PairMaterial& pm, const ContactScale& cs, double a) {
-  return a * a / cs.R_star - adhesion_c(pm) * std::sqrt(a);
+double jkr_overlap(const PairMaterial& pm, const JkrScale& js, double a) {
+  return a * a / js.R_star - adhesion_c(pm) * std::sqrt(a);
 }
 
-double jkr_force(const PairMaterial& pm, const ContactScale& cs, double a) {
+double jkr_force(const PairMaterial& pm, const JkrScale& js, double a) {
   const double c = adhesion_c(pm);
-  return pm.E_star * (4.0 * a * a * a / (3.0 * cs.R_star) - 2.0 * c * a * std::sqrt(a));
+  return pm.E_star * (4.0 * a * a * a / (3.0 * js.R_star) - 2.0 * c * a * std::sqrt(a));
 }
 
 namespace detail {
 
-double jkr_stable_root_closed(const ContactScale& cs, double delta) {
-  const double R = cs.R_star;
-  const double cR = cs.c_jkr * R;
+double jkr_stable_root_closed(const JkrScale& js, double delta) {
+  const double R = js.R_star;
+  const double cR = js.c_jkr * R;
   const double Rdelta = R * delta;
   auto f = [&](double s) { return s * s * s * s - cR * s - Rdelta; };
   auto fp = [&](double s) { return 4.0 * s * s * s - cR; };
@@ -83,37 +83,37 @@ double jkr_stable_root_closed(const ContactScale& cs, double delta) {
       break;
     }
     const double s_new = s - f(s) / d;
-    if (!(s_new >= cs.s_min) || !(std::abs(f(s_new)) < std::abs(f(s)))) {
+    if (!(s_new >= js.s_min) || !(std::abs(f(s_new)) < std::abs(f(s)))) {
       break;
     }
     s = s_new;
   }
-  return std::max(s, cs.s_min);
+  return std::max(s, js.s_min);
 }
 
 }  // namespace detail
 
-double jkr_contact_radius(const PairMaterial& pm, const ContactScale& cs, double delta, double a_guess) {
+double jkr_contact_radius(const PairMaterial& pm, const JkrScale& js, double delta, double a_guess) {
   if (pm.gamma <= 0.0) {
-    return delta > 0.0 ? std::sqrt(cs.R_star * delta) : 0.0;
+    return delta > 0.0 ? std::sqrt(js.R_star * delta) : 0.0;
   }
-  if (delta <= -cs.delta_C) {
-    return cs.a_min;
+  if (delta <= -js.delta_C) {
+    return js.a_min;
   }
-  const double s = detail::jkr_stable_root(cs, delta, a_guess > 0.0 ? std::sqrt(a_guess) : 0.0);
+  const double s = detail::jkr_stable_root(js, delta, a_guess > 0.0 ? std::sqrt(a_guess) : 0.0);
   return s * s;
 }
 
-JkrPoint jkr_point(const PairMaterial& pm, const ContactScale& cs, double delta, double a_guess) {
-  return detail::jkr_point_warm(pm, cs, delta, a_guess > 0.0 ? std::sqrt(a_guess) : 0.0);
+JkrPoint jkr_point(const PairMaterial& pm, const JkrScale& js, double delta, double a_guess) {
+  return detail::jkr_point_warm(pm, js, delta, a_guess > 0.0 ? std::sqrt(a_guess) : 0.0);
 }
 
-double jkr_energy(const PairMaterial& pm, const ContactScale& cs, double delta) {
-  const double R = cs.R_star;
+double jkr_energy(const PairMaterial& pm, const JkrScale& js, double delta) {
+  const double R = js.R_star;
   if (pm.gamma <= 0.0) {
     return delta > 0.0 ? (8.0 / 15.0) * pm.E_star * std::sqrt(R) * delta * delta * std::sqrt(delta) : 0.0;
   }
-  if (delta <= -cs.delta_C) {
+  if (delta <= -js.delta_C) {
     return 0.0;
   }
   const double c = adhesion_c(pm);
@@ -122,8 +122,8 @@ double jkr_energy(const PairMaterial& pm, const ContactScale& cs, double delta) 
     return pm.E_star * (8.0 * a2 * a2 * a / (15.0 * R * R) - 4.0 * c * a2 * a * std::sqrt(a) / (3.0 * R) +
                         0.5 * c * c * a2);
   };
-  const double a = jkr_contact_radius(pm, cs, delta, 0.0);
-  return phi(a) - phi(cs.a_min);
+  const double a = jkr_contact_radius(pm, js, delta, 0.0);
+  return phi(a) - phi(js.a_min);
 }
 
 }  // namespace admix::dem

@@ -59,7 +59,8 @@ PairTable::PairTable(const std::vector<Species>& species, const std::vector<Pair
       const Species& sa = species[static_cast<std::size_t>(a)];
       const Species& sb = species[static_cast<std::size_t>(b)];
       const double gamma = std::sqrt(sa.work_of_adhesion * sb.work_of_adhesion);
-      const PairMaterial pm = make_pair_material(sa.material, sb.material, gamma);
+      PairMaterial pm = make_pair_material(sa.material, sb.material, gamma);
+      pm.law = pair_contact_law(sa.contact_law, sb.contact_law);
       table_[static_cast<std::size_t>(a * n_ + b)] = pm;
       table_[static_cast<std::size_t>(b * n_ + a)] = pm;
     }
@@ -90,6 +91,7 @@ PairTable::PairTable(const std::vector<Species>& species, const std::vector<Pair
       if (!(*o.rolling_friction >= 0.0)) fail(what, "rolling friction mu_r", ">= 0", *o.rolling_friction);
       pm.mu_r = *o.rolling_friction;
     }
+    if (o.contact_law) pm.law = *o.contact_law;
     table_[static_cast<std::size_t>(o.species_a * n_ + o.species_b)] = pm;
     table_[static_cast<std::size_t>(o.species_b * n_ + o.species_a)] = pm;
   }
@@ -98,7 +100,9 @@ PairTable::PairTable(const std::vector<Species>& species, const std::vector<Pair
 PairMaterial make_wall_pair_material(const Species& s, const Material& wall, double wall_work_of_adhesion,
                                      std::optional<double> gamma_override) {
   const double gamma = gamma_override ? *gamma_override : std::sqrt(s.work_of_adhesion * wall_work_of_adhesion);
-  return make_pair_material(s.material, wall, gamma);
+  PairMaterial pm = make_pair_material(s.material, wall, gamma);
+  pm.law = s.contact_law;
+  return pm;
 }
 
 }  // namespace admix::dem

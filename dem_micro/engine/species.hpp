@@ -2,7 +2,8 @@
 // Species (sphere radius, density, material, own work of adhesion) and the species-pair table
 // (docs/methods/contact.md#species-and-pair-properties, "Effective properties", "Time step"). The table is derived and
 // validated once: a pair not given explicitly uses Gamma_ij = sqrt(Gamma_ii Gamma_jj); pair
-// restitution and friction default to the means of the two materials (make_pair_material).
+// restitution and friction default to the means of the two materials (make_pair_material), and
+// the pair's contact law to the one of higher precedence of the two species (pair_contact_law).
 // Rayleigh time (Li, Xu & Thornton 2005 form): dt_R = pi R / (0.8766 + 0.1631 nu) sqrt(rho / G),
 // G = E / (2 (1 + nu)).
 #pragma once
@@ -21,6 +22,10 @@ struct Species {
   double density = 1500.0;         // kg/m^3, > 0
   Material material{};             // E, nu, e, mu_s, mu_r
   double work_of_adhesion = 0.0;   // Gamma_ii, J/m^2 (>= 0); 0 gives Hertz
+  // Normal contact law of this species' pairs (contact_laws.hpp); a pair of two species with
+  // different laws takes the one of higher precedence (pair_contact_law), and wall contacts the
+  // particle's law.
+  ContactLawKind contact_law = ContactLawKind::Jkr;
 };
 
 // A per-pair override; unset fields keep the defaults above. Species are named by index.
@@ -31,6 +36,7 @@ struct PairOverride {
   std::optional<double> restitution;       // pair e, in (0, 1]
   std::optional<double> sliding_friction;  // pair mu_s >= 0
   std::optional<double> rolling_friction;  // pair mu_r >= 0
+  std::optional<ContactLawKind> contact_law;  // the pair's law
 };
 
 // Throws std::invalid_argument naming the species ("species 'fine': radius must be > 0 (got 0)").

@@ -39,10 +39,16 @@ void validate_time_step_options(const WorldOptions& o, double dt_rayleigh) {
   if (o.energy_check_interval < 1) bad("energy_check_interval must be >= 1", static_cast<double>(o.energy_check_interval));
 }
 
-// The smallest adhesive break distance and the shortest Hertz contact time at 1 m/s,
-// 2.87 (m*^2 / (R* E*^2))^(1/5) (Johnson 1985, §11.4), over the pairs seen.
-void note_speed_scales(const PairMaterial& pm, const ContactScale& cs, double& delta_c_min, double& hertz_unit) {
-  if (cs.delta_C > 0.0) delta_c_min = std::min(delta_c_min, cs.delta_C);
+// The smallest adhesive break range, the shortest Hertz contact time at 1 m/s,
+// 2.87 (m*^2 / (R* E*^2))^(1/5) (Johnson 1985, §11.4), of the Hertz-type pairs and the shortest
+// contact time pi sqrt(m* / k_n) of the linear ones (undamped; damping lengthens it), over the pairs seen.
+void note_speed_scales(const PairMaterial& pm, const ContactScale& cs, double& delta_c_min, double& hertz_unit,
+                       double& linear_time) {
+  if (cs.break_gap > 0.0) delta_c_min = std::min(delta_c_min, cs.break_gap);
+  if (cs.law.kind == ContactLawKind::LinearSpringDashpot) {
+    linear_time = std::min(linear_time, std::numbers::pi * std::sqrt(cs.m_star / cs.law.linear.k_n));
+    return;
+  }
   hertz_unit = std::min(hertz_unit, 2.87 * std::pow(cs.m_star * cs.m_star / (cs.R_star * pm.E_star * pm.E_star), 0.2));
 }
 
@@ -89,6 +95,7 @@ void World::choose_time_step() {
   b.hertz_contact = b.speed > 0.0 && std::isfinite(hertz_time_unit_)
                         ? o.contact_fraction * hertz_time_unit_ * std::pow(b.speed, -0.2)
                         : inf;
+  if (std::isfinite(linear_time_)) b.hertz_contact = std::min(b.hertz_contact, o.contact_fraction * linear_time_);
   double dt = b.rayleigh;
   DtBound bound = DtBound::Rayleigh;
   if (b.adhesive_stroke < dt) {
@@ -200,8 +207,9 @@ World::World(WorldDef def) : def_(std::move(def)) {
   // Contact models per species pair and frozen state (a frozen partner has infinite mass).
   delta_c_adhesive_ = std::numeric_limits<double>::infinity();
   hertz_time_unit_ = std::numeric_limits<double>::infinity();
+  linear_time_ = std::numeric_limits<double>::infinity();
   models_.assign(ns * ns * 4, PairModel{});
-  double delta_c_max = 0.0;
+  double break_gap_max = 0.0;
   for (std::size_t a = 0; a < ns; ++a) {
     for (std::size_t b = 0; b < ns; ++b) {
       const Species& sa = species[a];
@@ -217,8 +225,8 @@ World::World(WorldDef def) : def_(std::move(def)) {
           PairModel& pmod = models_[((a * ns + b) * 2 + static_cast<std::size_t>(fa)) * 2 + static_cast<std::size_t>(fb)];
           pmod.pm = pm;
           pmod.cs = make_contact_scale(pm, R_star, m_star);
-          delta_c_max = std::max(delta_c_max, pmod.cs.delta_C);
-          note_speed_scales(pmod.pm, pmod.cs, delta_c_adhesive_, hertz_time_unit_);
+          break_gap_max = std::max(break_gap_max, pmod.cs.break_gap);
+          note_speed_scales(pmod.pm, pmod.cs, delta_c_adhesive_, hertz_time_unit_, linear_time_);
         }
       }
     }
@@ -233,8 +241,8 @@ World::World(WorldDef def) : def_(std::move(def)) {
       PairModel& pmod = wall_models_[s * nw + wi];
       pmod.pm = make_wall_pair_material(sp, w.material, w.work_of_adhesion);
       pmod.cs = make_contact_scale(pmod.pm, sp.radius, m);
-      delta_c_max = std::max(delta_c_max, pmod.cs.delta_C);
-      note_speed_scales(pmod.pm, pmod.cs, delta_c_adhesive_, hertz_time_unit_);
+      break_gap_max = std::max(break_gap_max, pmod.cs.break_gap);
+      note_speed_scales(pmod.pm, pmod.cs, delta_c_adhesive_, hertz_time_unit_, linear_time_);
     }
     wall_now_.push_back(wall_state(w, 0.0));
     wall_speed_max_ = std::max(wall_speed_max_, wall_surface_speed(w));
@@ -255,12 +263,12 @@ World::World(WorldDef def) : def_(std::move(def)) {
 
   choose_time_step();
 
-  // Skin: larger than every delta_C, so no attached contact can be missed between rebuilds.
-  skin_ = o.skin > 0.0 ? o.skin : std::max(0.4 * r_min, 2.0 * delta_c_max);
-  if (!(skin_ > delta_c_max)) {
+  // Skin: larger than every break range, so no attached contact can be missed between rebuilds.
+  skin_ = o.skin > 0.0 ? o.skin : std::max(0.4 * r_min, 2.0 * break_gap_max);
+  if (!(skin_ > break_gap_max)) {
     std::ostringstream os;
-    os << "world: neighbour skin " << skin_ << " m must exceed the largest pull-off distance delta_C = " << delta_c_max
-       << " m";
+    os << "world: neighbour skin " << skin_ << " m must exceed the largest break range of a contact law (JKR: "
+       << "delta_C) = " << break_gap_max << " m";
     throw std::invalid_argument(os.str());
   }
   // Watch shell: by default 3 skins, so that a list of the given skin (the pairs evaluated each
@@ -417,13 +425,13 @@ double World::contact_potential_energy() const {
   for (std::size_t k = 0; k < list_.size(); ++k) {
     if (!list_.history[k].touching) continue;
     const PairModel& mod = model_of_pair(k);
-    e += jkr_energy(mod.pm, mod.cs, pair_delta_[k]);
+    e += contact_energy(mod.pm, mod.cs, pair_delta_[k]);
   }
   for (std::size_t wi = 0; wi < def_.walls.size(); ++wi) {
     for (std::size_t p = 0; p < x_.size(); ++p) {
       if (!wall_hist_[wi][p].touching) continue;
       const PairModel& mod = wall_model(wi, p);
-      e += jkr_energy(mod.pm, mod.cs, wall_delta_[wi][p]);
+      e += contact_energy(mod.pm, mod.cs, wall_delta_[wi][p]);
     }
   }
   return e;

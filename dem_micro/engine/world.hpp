@@ -49,12 +49,13 @@ struct WorldOptions {
   // Time step: dt > 0 is taken as given; 0 = the smallest of three bounds (World::dt_bounds):
   //   rayleigh         dt_fraction x the Rayleigh time of the smallest species (Thornton's
   //                    elastic bound; it ignores adhesion and speed);
-  //   adhesive_stroke  v dt <= stroke_fraction x delta_C, the smallest JKR break distance of an
-  //                    adhesive species or wall pair, so an attached contact is crossed from touch
+  //   adhesive_stroke  v dt <= stroke_fraction x delta_C, the smallest break range (JKR: delta_C)
+  //                    of an adhesive species or wall pair, so an attached contact is crossed from touch
   //                    to pull-off in several steps (at 0.2 of the Rayleigh time and 1-3 m/s one
   //                    step skips the attached branch and an undamped pair rebounds with e > 1);
   //   hertz_contact    dt <= contact_fraction x the shortest Hertz contact time of a species or
-  //                    wall pair at v, 2.87 (m*^2 / (R* E*^2 v))^(1/5) (Johnson 1985, §11.4).
+  //                    wall pair at v, 2.87 (m*^2 / (R* E*^2 v))^(1/5) (Johnson 1985, §11.4), and
+  //                    x the contact time pi sqrt(m*/k_n) of a linear spring-dashpot pair (any v).
   // v is max_relative_speed, or when that is 0 the largest relative speed of the initial state:
   // the diagonal of the box spanned by the velocities of the particles added so far (and zero,
   // for targets at rest), or a particle's speed plus the fastest wall surface. Until the first
@@ -75,7 +76,8 @@ struct WorldOptions {
   EnergyCheck energy_check = EnergyCheck::Warn;
   double energy_tolerance = 1e-3;
   std::int64_t energy_check_interval = 1000;
-  double skin = 0.0;                // m; 0 = automatic (0.4 R_min, at least 2 delta_C); must exceed every delta_C
+  double skin = 0.0;                // m; 0 = automatic (0.4 R_min, at least twice the largest break range); must
+                                    // exceed every pair's break range (ContactScale::break_gap; JKR: delta_C)
   // m; pairs whose gap at a rebuild is in [skin, skin + watch_shell) are watched with their own
   // gap, so the list is rebuilt only when one of them may close or displacements exceed the whole
   // watch distance (world_step.cpp, stage_detect); < 0 = automatic (3 x skin, at most
@@ -314,7 +316,8 @@ class World {
   // ---- observables ----
   [[nodiscard]] double kinetic_energy_translational() const;
   [[nodiscard]] double kinetic_energy_rotational() const;
-  // Sum of jkr_energy over attached pair and wall contacts (elastic + surface energy, zero at break).
+  // Sum of contact_energy over attached pair and wall contacts (elastic + surface energy of each
+  // pair's law, zero at break).
   [[nodiscard]] double contact_potential_energy() const;
   [[nodiscard]] Vec3 linear_momentum() const;
   [[nodiscard]] Vec3 angular_momentum(const Vec3& origin = Vec3::Zero()) const;
@@ -339,6 +342,11 @@ class World {
   [[nodiscard]] const WorldDef& definition() const { return def_; }
   [[nodiscard]] PairMaterial pair_material(int id_i, int id_j) const;
   [[nodiscard]] ContactScale contact_scale(int id_i, int id_j) const;
+  // The JKR scales (F_C, delta_C, a0) of the pair's material and R*, whatever its law: the units
+  // the scenes measure adhesive agglomerates in.
+  [[nodiscard]] JkrScale jkr_scale(int id_i, int id_j) const {
+    return make_jkr_scale(pair_material(id_i, id_j), contact_scale(id_i, id_j).R_star);
+  }
   [[nodiscard]] WallState wall_state_now(int wall) const { return wall_now_[u(wall)]; }
   [[nodiscard]] const NeighborList& neighbor_list() const { return list_; }
   [[nodiscard]] bool uses_parallel_path() const;
@@ -428,6 +436,10 @@ class World {
   void stage_detect(StepContext& ctx);
   [[nodiscard]] bool list_still_valid(const StepContext& ctx) const;
   void stage_contact_forces(StepContext& ctx);
+  // The pair loop, for one law (contact_laws.hpp) and one reduction (serial sums or stored
+  // wrenches for the threaded path), world_step.cpp.
+  template <class Law, class Reduction>
+  void pair_forces(StepContext& ctx);
   void stage_reduce(StepContext& ctx);
   void stage_integrate_first(StepContext& ctx);
   void stage_integrate_second(const StepContext& ctx);
@@ -461,8 +473,9 @@ class World {
   Vec3 v_hi_ = Vec3::Zero();
   double v_max_ = 0.0;            // largest initial particle speed
   double wall_speed_max_ = 0.0;   // fastest wall surface over its motion, m/s
-  double delta_c_adhesive_ = 0.0; // smallest delta_C > 0 of the species and wall pairs (inf: none)
-  double hertz_time_unit_ = 0.0;  // shortest contact time at 1 m/s: t_H(v) = this x v^(-1/5) (inf: none)
+  double delta_c_adhesive_ = 0.0; // smallest break range > 0 of the species and wall pairs (inf: none)
+  double hertz_time_unit_ = 0.0;  // shortest Hertz-type contact time at 1 m/s: t_H(v) = this x v^(-1/5) (inf: none)
+  double linear_time_ = 0.0;      // shortest linear spring-dashpot contact time pi sqrt(m*/k_n) (inf: none)
   bool energy_reference_valid_ = false;
   double energy_reference_ = 0.0;
   double energy_scale_ = 0.0;
@@ -495,6 +508,8 @@ class World {
   // Per pair: results of the last evaluation (tensile/overlap for observables; per-pair wrenches
   // for the deterministic parallel reduction).
   std::vector<int> pair_model_;
+  ContactLawKind pair_law_ = ContactLawKind::Jkr;  // the law of every listed pair, unless mixed
+  bool pair_laws_mixed_ = false;
   std::vector<Vec3> pair_f_, pair_ti_, pair_tj_;
   std::vector<double> pair_delta_;
   // Between the two stages of the pair loop (world_step.cpp): state, normal, elastic force.

@@ -125,8 +125,8 @@ int World::add_body(const BodyDef& b) {
       PairModel pmod;
       pmod.pm = make_wall_pair_material(sp, wall.material, wall.work_of_adhesion, gamma);
       pmod.cs = make_contact_scale(pmod.pm, r, b.mass);
-      if (!(skin_ > pmod.cs.delta_C))
-        throw std::invalid_argument(body_item(id, k) + ": pull-off distance on wall '" + wall.name +
+      if (!(skin_ > pmod.cs.break_gap))
+        throw std::invalid_argument(body_item(id, k) + ": break range (JKR: pull-off distance) on wall '" + wall.name +
                                     "' exceeds the neighbour skin");
       wall_models_.push_back(pmod);
     }

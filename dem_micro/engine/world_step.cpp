@@ -32,29 +32,30 @@ namespace {
 // One pair's wrench. Contact point c = x_i + (R_i - delta/2) n, lever arms r_i = (R_i - delta/2) n
 // and r_j = -(R_j - delta/2) n, so x_i + r_i = x_j + r_j and angular momentum is conserved.
 struct PairWrench {
-  V3 f;
-  V3 ti;
-  V3 tj;
+  Real3 f;
+  Real3 ti;
+  Real3 tj;
   double delta = 0.0;
 };
 
 // Velocities of one particle as the law needs them: half step (spring) and predicted (dashpots).
 struct Motion {
-  V3 v;
-  V3 w;
-  V3 vp;
-  V3 wp;
+  Real3 v;
+  Real3 w;
+  Real3 vp;
+  Real3 wp;
 };
 
 // Pair states after the first stage of the pair loop (pair_state_).
 enum : std::uint8_t { kApart = 0, kInactive = 1, kActive = 2 };
 
-// First stage of one pair: geometry and the JKR solve. Apart and not attached: kApart (history
+// First stage of one pair: geometry and the normal law. Apart and not attached: kApart (history
 // untouched); NaN fails the apart test and is evaluated (and caught by the overlap check).
+template <class Law>
 [[gnu::always_inline]] inline std::uint8_t pair_normal(const Vec3& xi, const Vec3& xj, double ri, double rj,
                                                        const PairMaterial& pm, const ContactScale& cs,
                                                        ContactHistory& h, Vec3& n, double& delta, double& F_ne) {
-  const V3 d = v3(xj) - v3(xi);
+  const Real3 d = real3(xj) - real3(xi);
   const double d2 = dot(d, d);
   const double rs = ri + rj;
   if (d2 >= rs * rs && !h.touching) return kApart;
@@ -62,11 +63,12 @@ enum : std::uint8_t { kApart = 0, kInactive = 1, kActive = 2 };
   const double inv = 1.0 / dist;
   n = Vec3(d.x * inv, d.y * inv, d.z * inv);
   delta = rs - dist;
-  return contact_normal(pm, cs, delta, h, F_ne) ? kActive : kInactive;
+  return contact_normal<Law>(pm, cs, delta, h, F_ne) ? kActive : kInactive;
 }
 
 // Second stage of an active pair: the rest of the law and the pair's wrench.
-[[gnu::always_inline]] inline void pair_finish(const V3& n, double delta, double F_ne, const Motion& mi,
+template <class Law>
+[[gnu::always_inline]] inline void pair_finish(const Real3& n, double delta, double F_ne, const Motion& mi,
                                                const Motion& mj, double ri, double rj, const PairMaterial& pm,
                                                const ContactScale& cs, double dt, ContactHistory& h,
                                                PairWrench& out) {
@@ -75,8 +77,8 @@ enum : std::uint8_t { kApart = 0, kInactive = 1, kActive = 2 };
   // v_rel = (v_j + w_j x r_j) - (v_i + w_i x r_i) with r_i = l_i n, r_j = -l_j n.
   const PairMotion kin{.dv = mj.v - mi.v, .wsum = lj * mj.w + li * mi.w, .w_rel = mi.w - mj.w};
   const PairMotion damp{.dv = mj.vp - mi.vp, .wsum = lj * mj.wp + li * mi.wp, .w_rel = mi.wp - mj.wp};
-  const PairLaw law = contact_finish(pm, cs, n, F_ne, kin, damp, dt, h);
-  const V3 nxf = cross(n, law.force_on_i);
+  const PairForces law = contact_finish<Law>(pm, cs, n, F_ne, kin, damp, dt, h);
+  const Real3 nxf = cross(n, law.force_on_i);
   out.delta = delta;
   out.f = law.force_on_i;
   out.ti = li * nxf + law.rolling_torque_on_i;
@@ -84,14 +86,14 @@ enum : std::uint8_t { kApart = 0, kInactive = 1, kActive = 2 };
 }
 
 [[gnu::always_inline]] inline Motion motion_of(const Vec3& v, const Vec3& w, const Vec3& vp, const Vec3& wp) {
-  return Motion{v3(v), v3(w), v3(vp), v3(wp)};
+  return Motion{real3(v), real3(w), real3(vp), real3(wp)};
 }
-[[gnu::always_inline]] inline void add_to(Vec3& a, const V3& b) {
+[[gnu::always_inline]] inline void add_to(Vec3& a, const Real3& b) {
   a.x() += b.x;
   a.y() += b.y;
   a.z() += b.z;
 }
-[[gnu::always_inline]] inline void sub_from(Vec3& a, const V3& b) {
+[[gnu::always_inline]] inline void sub_from(Vec3& a, const Real3& b) {
   a.x() -= b.x;
   a.y() -= b.y;
   a.z() -= b.z;
@@ -145,6 +147,11 @@ void World::rebuild(StepContext& ctx) {
   for (std::size_t k = 0; k < np; ++k) {
     pair_model_[k] = static_cast<int>(model_index(u(list_.owner[k]), u(list_.partner[k])));
   }
+  // The law the pair loop is compiled for: the one law of the listed pairs, else AnyLaw.
+  pair_laws_mixed_ = false;
+  pair_law_ = np > 0 ? models_[u(pair_model_[0])].cs.law.kind : ContactLawKind::Jkr;
+  for (std::size_t k = 1; k < np && !pair_laws_mixed_; ++k)
+    pair_laws_mixed_ = models_[u(pair_model_[k])].cs.law.kind != pair_law_;
   pair_f_.assign(np, Vec3::Zero());
   pair_delta_.assign(np, 0.0);
   if (def_.options.contact_events) {
@@ -246,106 +253,136 @@ void World::throw_pair_error(std::size_t k, const StepContext& ctx) const {
   throw SimulationError(SimulationError::Kind::NonFinite, ctx.step, i, j, static_cast<int>(k), os.str());
 }
 
+// The two reductions of the pair loop (World::pair_forces). Serial: each owner's force and torque
+// are summed in registers and the partner's subtracted in place, pairs in ascending k, so every
+// particle's sum runs in ascending pair order. Threaded: each pair's wrench is stored, and
+// stage_reduce sums them per particle in that same order (the list's incidence table). Both give
+// the same bits.
+namespace {
+struct SerialSum {
+  static constexpr bool threaded = false;
+};
+struct ThreadedStore {
+  static constexpr bool threaded = true;
+};
+}  // namespace
+
 void World::stage_contact_forces(StepContext& ctx) {
   const std::size_t np = list_.size();
-  const double dt = ctx.dt;
-  const double frac = def_.options.max_overlap_fraction;
   if (pair_state_.size() != np) {
     pair_state_.resize(np);
     pair_n_.resize(np);
     pair_fne_.resize(np);
     pair_delta_.resize(np);
   }
-  // Stage 1 over all pairs: geometry and the JKR solve. Its loop body is short, so the divisions
-  // of several pairs are in flight at once; in one loop with the rest of the law they were
-  // serialised behind it (contact_kernel.hpp).
+  // The pair loop compiled for the one law of the listed pairs, or for AnyLaw where they mix.
+  auto run = [&](auto law) {
+    using Law = decltype(law);
+    if (ctx.parallel) {
+      pair_forces<Law, ThreadedStore>(ctx);
+    } else {
+      pair_forces<Law, SerialSum>(ctx);
+    }
+  };
+  if (pair_laws_mixed_) {
+    run(AnyLaw{});
+  } else {
+    with_law(pair_law_, run);
+  }
+}
+
+template <class Law, class Reduction>
+void World::pair_forces(StepContext& ctx) {
+  const std::size_t np = list_.size();
+  const std::size_t n = x_.size();
+  const double dt = ctx.dt;
+  const double frac = def_.options.max_overlap_fraction;
+  // Stage 1 over all pairs: geometry and the normal law. Its loop body is short, so the
+  // divisions of several pairs (the JKR solve) are in flight at once; in one loop with the rest
+  // of the law they were serialised behind it.
   auto normal = [&](std::size_t k) __attribute__((always_inline)) {
     const std::size_t i = u(list_.owner[k]);
     const std::size_t j = u(list_.partner[k]);
     const PairModel& mod = models_[u(pair_model_[k])];
-    pair_state_[k] = pair_normal(x_[i], x_[j], r_[i], r_[j], mod.pm, mod.cs, list_.history[k], pair_n_[k],
-                                 pair_delta_[k], pair_fne_[k]);
+    pair_state_[k] = pair_normal<Law>(x_[i], x_[j], r_[i], r_[j], mod.pm, mod.cs, list_.history[k], pair_n_[k],
+                                      pair_delta_[k], pair_fne_[k]);
   };
-  if (!ctx.parallel) {
-    for (std::size_t k = 0; k < np; ++k) normal(k);
-    for (std::size_t p = 0; p < x_.size(); ++p) {
-      f_[p].setZero();
-      t_[p].setZero();
+  // Stage 2 owner by owner (the list is sorted by owner): the rest of the law and the pair's
+  // wrench, reduced as Reduction says. Returns the first bad pair of the owner (np: none).
+  auto owner = [&](std::size_t i, double& max_delta) __attribute__((always_inline)) -> std::size_t {
+    const int kb = list_.offsets[i];
+    const int ke = list_.offsets[i + 1];
+    if (kb == ke) return np;
+    const Motion mi = motion_of(v_[i], w_[i], vp_[i], wp_[i]);
+    const double ri = r_[i];
+    // Serial: continue the sums of f_[i], t_[i] (pairs of earlier owners), ascending k per particle.
+    Real3 fi{};
+    Real3 ti{};
+    if constexpr (!Reduction::threaded) {
+      fi = real3(f_[i]);
+      ti = real3(t_[i]);
     }
-    double max_delta = 0.0;
-    // Stage 2 owner by owner, its state in registers; the sum order per particle is still
-    // ascending k.
-    const std::size_t n = x_.size();
-    for (std::size_t i = 0; i < n; ++i) {
-      const int kb = list_.offsets[i];
-      const int ke = list_.offsets[i + 1];
-      if (kb == ke) continue;
-      const Motion mi = motion_of(v_[i], w_[i], vp_[i], wp_[i]);
-      const double ri = r_[i];
-      // Continue the sums of f_[i], t_[i] (pairs of earlier owners): ascending k per particle.
-      V3 fi = v3(f_[i]);
-      V3 ti = v3(t_[i]);
-      for (int kk = kb; kk < ke; ++kk) {
-        const auto k = static_cast<std::size_t>(kk);
-        const std::uint8_t state = pair_state_[k];
-        if (state == kApart) {
-          pair_f_[k].setZero();
-          continue;
-        }
-        const std::size_t j = u(list_.partner[k]);
-        const PairModel& mod = models_[u(pair_model_[k])];
-        PairWrench pw;
-        pw.delta = pair_delta_[k];
-        if (state == kActive) {
-          pair_finish(v3(pair_n_[k]), pw.delta, pair_fne_[k], mi, motion_of(v_[j], w_[j], vp_[j], wp_[j]), ri, r_[j],
-                      mod.pm, mod.cs, dt, list_.history[k], pw);
-        }
-        pair_f_[k] = to_vec3(pw.f);
-        if (!(pw.delta <= frac * mod.cs.R_star) || !wrench_finite(pw)) throw_pair_error(k, ctx);
-        if (pw.delta > max_delta) max_delta = pw.delta;
-        fi = fi + pw.f;
-        ti = ti + pw.ti;
-        sub_from(f_[j], pw.f);
-        add_to(t_[j], pw.tj);
-      }
-      f_[i] = to_vec3(fi);
-      t_[i] = to_vec3(ti);
-    }
-    ctx.max_overlap = max_delta;
-    return;
-  }
-  double max_delta = 0.0;
-  std::size_t bad = np;
-#pragma omp parallel num_threads(ctx.threads)
-  {
-#pragma omp for schedule(static)
-    for (std::size_t k = 0; k < np; ++k) normal(k);
-#pragma omp for schedule(static) reduction(max : max_delta) reduction(min : bad)
-    for (std::size_t k = 0; k < np; ++k) {
+    std::size_t bad = np;
+    for (int kk = kb; kk < ke; ++kk) {
+      const auto k = static_cast<std::size_t>(kk);
       const std::uint8_t state = pair_state_[k];
       if (state == kApart) {
         pair_f_[k].setZero();
-        pair_ti_[k].setZero();
-        pair_tj_[k].setZero();
+        if constexpr (Reduction::threaded) {
+          pair_ti_[k].setZero();
+          pair_tj_[k].setZero();
+        }
         continue;
       }
-      const std::size_t i = u(list_.owner[k]);
       const std::size_t j = u(list_.partner[k]);
       const PairModel& mod = models_[u(pair_model_[k])];
       PairWrench pw;
       pw.delta = pair_delta_[k];
       if (state == kActive) {
-        pair_finish(v3(pair_n_[k]), pw.delta, pair_fne_[k], motion_of(v_[i], w_[i], vp_[i], wp_[i]),
-                    motion_of(v_[j], w_[j], vp_[j], wp_[j]), r_[i], r_[j], mod.pm, mod.cs, dt, list_.history[k], pw);
+        pair_finish<Law>(real3(pair_n_[k]), pw.delta, pair_fne_[k], mi, motion_of(v_[j], w_[j], vp_[j], wp_[j]), ri,
+                         r_[j], mod.pm, mod.cs, dt, list_.history[k], pw);
       }
       pair_f_[k] = to_vec3(pw.f);
-      pair_ti_[k] = to_vec3(pw.ti);
-      pair_tj_[k] = to_vec3(pw.tj);
-      if (!(pw.delta <= frac * mod.cs.R_star) || !wrench_finite(pw)) bad = std::min(bad, k);
+      if (!(pw.delta <= frac * mod.cs.R_star) || !wrench_finite(pw)) {
+        if constexpr (!Reduction::threaded) throw_pair_error(k, ctx);
+        bad = std::min(bad, k);
+      }
       if (pw.delta > max_delta) max_delta = pw.delta;
+      if constexpr (Reduction::threaded) {
+        pair_ti_[k] = to_vec3(pw.ti);
+        pair_tj_[k] = to_vec3(pw.tj);
+      } else {
+        fi = fi + pw.f;
+        ti = ti + pw.ti;
+        sub_from(f_[j], pw.f);
+        add_to(t_[j], pw.tj);
+      }
     }
+    if constexpr (!Reduction::threaded) {
+      f_[i] = to_vec3(fi);
+      t_[i] = to_vec3(ti);
+    }
+    return bad;
+  };
+  double max_delta = 0.0;
+  if constexpr (!Reduction::threaded) {
+    for (std::size_t k = 0; k < np; ++k) normal(k);
+    for (std::size_t p = 0; p < n; ++p) {
+      f_[p].setZero();
+      t_[p].setZero();
+    }
+    for (std::size_t i = 0; i < n; ++i) owner(i, max_delta);
+  } else {
+    std::size_t bad = np;
+#pragma omp parallel num_threads(ctx.threads)
+    {
+#pragma omp for schedule(static)
+      for (std::size_t k = 0; k < np; ++k) normal(k);
+#pragma omp for schedule(static) reduction(max : max_delta) reduction(min : bad)
+      for (std::size_t i = 0; i < n; ++i) bad = std::min(bad, owner(i, max_delta));
+    }
+    if (bad < np) throw_pair_error(bad, ctx);
   }
-  if (bad < np) throw_pair_error(bad, ctx);
   ctx.max_overlap = max_delta;
 }
 
@@ -362,9 +399,11 @@ void World::wall_forces(std::size_t p, StepContext& ctx, double& max_delta) {
     const Vec3 contact_point = x_[p] + li * g.n;
     // v_rel = v_surface - (v_p + w_p x l_i n): the PairMotion form with wsum = l_i w_p.
     const Vec3 v_wall = ws.surface_velocity(contact_point);
-    const PairMotion kin{.dv = v3(v_wall - v_[p]), .wsum = v3(li * w_[p]), .w_rel = v3(w_[p] - ws.omega)};
-    const PairMotion damp{.dv = v3(v_wall - vp_[p]), .wsum = v3(li * wp_[p]), .w_rel = v3(wp_[p] - ws.omega)};
-    const ContactResult res = contact_step(mod.pm, mod.cs, g.delta, v3(g.n), kin, damp, ctx.dt, h);
+    const PairMotion kin{.dv = real3(v_wall - v_[p]), .wsum = real3(li * w_[p]), .w_rel = real3(w_[p] - ws.omega)};
+    const PairMotion damp{.dv = real3(v_wall - vp_[p]), .wsum = real3(li * wp_[p]), .w_rel = real3(wp_[p] - ws.omega)};
+    const ContactResult res = with_law(mod.cs.law.kind, [&](auto law) {
+      return contact_step<decltype(law)>(mod.pm, mod.cs, g.delta, real3(g.n), kin, damp, ctx.dt, h);
+    });
     wall_delta_[wi][p] = g.delta;
     if (!res.active) {
       wall_f_[wi][p].setZero();

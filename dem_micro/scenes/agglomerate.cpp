@@ -332,7 +332,7 @@ Agglomerate build_agglomerate(const AgglomerateDef& def, const AgglomerateProgre
   const int n = a.n_particles;
   const double r_star = 0.5 * r;
   const double f_c = 1.5 * std::numbers::pi * def.primary.work_of_adhesion * r_star;
-  const ContactScale cs = world.contact_scale(0, std::min(1, n - 1));
+  const JkrScale cs = world.jkr_scale(0, std::min(1, n - 1));
   const double ke_limit = def.ke_tolerance * f_c * std::max(cs.delta_C, 1e-3 * r) * n;
   const bool targets = def.target_packing_fraction > 0.0 || def.target_coordination > 0.0;
 

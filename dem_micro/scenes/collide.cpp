@@ -31,6 +31,7 @@ double sphere_mass(const Species& s) { return s.density * 4.0 / 3.0 * kPi * s.ra
 struct PairScale {
   PairMaterial pm;
   ContactScale cs;
+  JkrScale js;              // the JKR scales of the pair (break level, F_C, the sticking energy)
   double radius_sum = 0.0;  // centre distance at touch (sphere) or centre height at touch (wall)
 };
 
@@ -48,11 +49,13 @@ PairScale pair_scale(const CollideDef& def, bool target_frozen) {
     const double rt = def.target_sphere.radius;
     const double mt = sphere_mass(def.target_sphere);
     s.cs = make_contact_scale(s.pm, rp * rt / (rp + rt), target_frozen ? mp : mp * mt / (mp + mt));
+    s.js = make_jkr_scale(s.pm, s.cs.R_star);
     s.radius_sum = rp + rt;
   } else {
     validate_material_named(def.wall_material, def.wall_work_of_adhesion, "collide wall");
     s.pm = make_wall_pair_material(def.projectile, def.wall_material, def.wall_work_of_adhesion);
     s.cs = make_contact_scale(s.pm, def.projectile.radius, mp);
+    s.js = make_jkr_scale(s.pm, s.cs.R_star);
     s.radius_sum = def.projectile.radius;
   }
   return s;
@@ -171,7 +174,7 @@ CollisionOutcome collide(const CollideDef& def, double speed) {
   // Contact time from the instants the overlap crosses the touch level (0) going in and the
   // break level (-delta_C; 0 for Hertz) going out, each interpolated linearly within its step,
   // so it does not carry the +-1 step granularity of counting attached steps.
-  const double break_level = -scale.cs.delta_C;
+  const double break_level = -scale.js.delta_C;
   double delta_prev = -gap;
   double t_in = 0.0;
   for (std::int64_t step = 0; step < max_steps && !finished; ++step) {
@@ -243,7 +246,7 @@ ForceOverlapCurve collide_quasi_static(const CollideDef& def, const QuasiStaticD
     throw std::invalid_argument(os.str());
   }
   const PairScale scale = pair_scale(def, true);
-  const double delta_C = scale.cs.delta_C;
+  const double delta_C = scale.js.delta_C;
   const double delta_max = q.max_overlap > 0.0 ? q.max_overlap : (delta_C > 0.0 ? 3.0 * delta_C : 1e-3 * scale.cs.R_star);
   World world(world_def(def));
   const double dt = world.dt();
@@ -268,7 +271,7 @@ ForceOverlapCurve collide_quasi_static(const CollideDef& def, const QuasiStaticD
   ForceOverlapCurve out;
   out.drive_speed_m_s = v_drive;
   out.delta_C_m = delta_C;
-  out.F_C_N = scale.cs.F_C;
+  out.F_C_N = scale.js.F_C;
   double min_force = 0.0;
   double last_attached = std::numeric_limits<double>::quiet_NaN();
   bool broke = false;
@@ -345,7 +348,7 @@ StickingSweep find_sticking_velocity(const CollideDef& def, const StickingSweepD
   out.upper_m_s = hi;
   out.sticking_velocity_m_s = 0.5 * (lo + hi);
   const PairScale scale = pair_scale(def, false);
-  out.energy_balance_velocity_m_s = std::sqrt(std::max(-2.0 * jkr_energy(scale.pm, scale.cs, 0.0), 0.0) / scale.cs.m_star);
+  out.energy_balance_velocity_m_s = std::sqrt(std::max(-2.0 * jkr_energy(scale.pm, scale.js, 0.0), 0.0) / scale.cs.m_star);
   return out;
 }
 

@@ -184,7 +184,7 @@ DispersionResult run_dispersion(const DispersionDef& def, const DispersionProgre
   // (no site factor), m* = m_drug (frozen carrier). For a sphere it is the actual contact.
   PairMaterial pm_ref = world.pair_material(0, carrier);
   pm_ref.gamma = gamma_carrier_drug(def);
-  const ContactScale cs_ref = make_contact_scale(pm_ref, r_d * r_b / (r_d + r_b), world.mass(0));
+  const JkrScale cs_ref = make_jkr_scale(pm_ref, r_d * r_b / (r_d + r_b));
   const double f_pull = def.pull_fraction * cs_ref.F_C;
   DispersionResult out;
   out.dt = world.dt();

@@ -129,7 +129,7 @@ int drug_layer(double surface_distance, double r_drug) {
   return std::max(1, static_cast<int>(i));
 }
 
-double contact_work_of_separation(const PairMaterial& pm, const ContactScale& cs) {
+double contact_work_of_separation(const PairMaterial& pm, const JkrScale& cs) {
   if (!(pm.gamma > 0.0)) return 0.0;
   const double delta_eq = jkr_overlap(pm, cs, cs.a0);  // zero-force point of the attached branch
   return -jkr_energy(pm, cs, delta_eq);
@@ -143,7 +143,7 @@ AdhesionEnergy adhesion_energy(const World& w, std::span<const ContactInfo> cont
     const bool j_drug = c.j < n_drug;
     if (!i_drug && !j_drug) continue;  // carrier sub-sphere pairs are not adhesion to break
     // Each contact with its own material (site Gamma) and R* (its sub-sphere's radius).
-    const double work = contact_work_of_separation(w.pair_material(c.i, c.j), w.contact_scale(c.i, c.j));
+    const double work = contact_work_of_separation(w.pair_material(c.i, c.j), w.jkr_scale(c.i, c.j));
     (i_drug && j_drug ? e.drug_drug_J : e.carrier_drug_J) += work;
     e.total_J += work;
   }
@@ -195,7 +195,7 @@ UnitMetrics measure_unit(const World& w, int n_drug, const CarrierFrame& frame, 
   std::vector<double> fc, per_drug(uz(n_drug), 0.0);
   for (const IndexPair& e : a.carrier_edges) {
     if (!a.attached[uz(e.i)]) continue;  // a carrier contact makes its drug attached; kept for clarity
-    const ContactScale cs = w.contact_scale(e.i, e.j);
+    const JkrScale cs = w.jkr_scale(e.i, e.j);
     fc.push_back(cs.F_C);
     per_drug[uz(e.i)] += cs.F_C;
     m.force_histogram[bin_of(e.i)] += cs.F_C;

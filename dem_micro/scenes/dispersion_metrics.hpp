@@ -100,7 +100,7 @@ int drug_layer(double surface_distance, double r_drug);
 // JKR work of separation of one contact: the energy released from its zero-load equilibrium
 // (a = a0, the zero-force point of the attached branch) to pull-off at delta = -delta_C, i.e.
 // -jkr_energy(delta_eq). Zero for Gamma = 0.
-double contact_work_of_separation(const PairMaterial& pm, const ContactScale& cs);
+double contact_work_of_separation(const PairMaterial& pm, const JkrScale& cs);
 
 // Sum of contact_work_of_separation over the touching contacts (carrier-drug and drug-drug),
 // each with its own pair material and R* (the sub-sphere's radius and site Gamma on a body).

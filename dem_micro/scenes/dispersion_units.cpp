@@ -125,7 +125,7 @@ double pair_delta_c(const BlendSnapshot& b, const CarrierParticles& cp, int i, i
   const PairMaterial pm = make_pair_material(species_of_role(b.materials, ri).material,
                                              species_of_role(b.materials, rj).material, gamma);
   const double r_star = b.radius[uz(i)] * b.radius[uz(j)] / (b.radius[uz(i)] + b.radius[uz(j)]);
-  return make_contact_scale(pm, r_star, 1.0).delta_C;
+  return make_jkr_scale(pm, r_star).delta_C;
 }
 
 // An upper bound of delta_C over the blend's pairs (the candidate gap of the neighbour search):
@@ -146,7 +146,7 @@ double largest_delta_c(const BlendSnapshot& b) {
       const PairMaterial pm = make_pair_material(species_of_role(b.materials, x).material,
                                                  species_of_role(b.materials, y).material, gamma);
       const double r_star = r_max[uz(x)] * r_max[uz(y)] / (r_max[uz(x)] + r_max[uz(y)]);
-      bound = std::max(bound, make_contact_scale(pm, r_star, 1.0).delta_C);
+      bound = std::max(bound, make_jkr_scale(pm, r_star).delta_C);
     }
   return bound * (1.0 + 1e-9);
 }
@@ -356,7 +356,7 @@ void reattach(World& w, const std::vector<IndexPair>& wanted, int n_loose, int c
       const IndexPair& c = lost.front();
       os << "; first lost " << c.i << "-" << c.j << " at a gap of "
          << (w.position(c.j) - w.position(c.i)).norm() - w.radius(c.i) - w.radius(c.j) << " m, delta_C "
-         << w.contact_scale(c.i, c.j).delta_C << " m";
+         << w.jkr_scale(c.i, c.j).delta_C << " m";
     }
     throw std::runtime_error(os.str());
   }

@@ -31,6 +31,10 @@ void add_species_keys(Schema& s, const std::string& prefix, double radius, const
   real("rolling_friction", "", 0.0, 0.0, std::nullopt, false, false, "rolling friction mu_r (times R*)");
   real("work_of_adhesion", "J/m^2", 0.02, 0.0, std::nullopt, false, false,
        "surface energy Gamma with itself (JKR work of adhesion; LAMMPS gamma = Gamma/2)");
+  s.add(Key{.path = prefix + ".contact_law", .type = Type::String, .default_value = std::string("jkr"),
+            .choices = dem::contact_law_names(),
+            .doc = what + ": normal contact law of its pairs (docs/methods/contact.md#contact-laws); a pair of two "
+                          "laws takes the one listed first, walls the particle's"});
 }
 
 dem::Species read_species(const config::Config& c, const std::string& prefix) {
@@ -44,6 +48,7 @@ dem::Species read_species(const config::Config& c, const std::string& prefix) {
   s.material.sliding_friction = c.real(prefix + ".sliding_friction");
   s.material.rolling_friction = c.real(prefix + ".rolling_friction");
   s.work_of_adhesion = c.real(prefix + ".work_of_adhesion");
+  s.contact_law = dem::contact_law_from_name(c.string(prefix + ".contact_law"));
   return s;
 }
 

@@ -54,17 +54,17 @@ TEST(JkrNormal, ContactRadiusAndForceOnBothSidesOfZeroOverlap) {
     int negative_overlap = 0;
     int positive_overlap = 0;
     for (double x : branch_points()) {
-      const double delta = j.cs.delta_C * sixth * (2.0 * x * x - (4.0 / 3.0) * std::sqrt(x));
-      const double force = j.cs.F_C * (4.0 * x * x * x - 4.0 * x * std::sqrt(x));
-      const double a_exact = x * j.cs.a0;
+      const double delta = j.cs.law.jkr.delta_C * sixth * (2.0 * x * x - (4.0 / 3.0) * std::sqrt(x));
+      const double force = j.cs.law.jkr.F_C * (4.0 * x * x * x - 4.0 * x * std::sqrt(x));
+      const double a_exact = x * j.cs.law.jkr.a0;
       (delta < 0.0 ? negative_overlap : positive_overlap) += 1;
-      for (double guess : {0.0, 0.9 * a_exact, 1.1 * a_exact, 3.0 * a_exact, j.cs.a_min, 1e-30, 1e3}) {
-        const double a = jkr_contact_radius(j.pm, j.cs, delta, guess);
+      for (double guess : {0.0, 0.9 * a_exact, 1.1 * a_exact, 3.0 * a_exact, j.cs.law.jkr.a_min, 1e-30, 1e3}) {
+        const double a = jkr_contact_radius(j.pm, j.cs.law.jkr, delta, guess);
         EXPECT_NEAR(a, a_exact, 1e-10 * a_exact) << "x = " << x << ", guess " << guess;
-        EXPECT_NEAR(jkr_force(j.pm, j.cs, a), force, 1e-10 * std::abs(force)) << "x = " << x;
+        EXPECT_NEAR(jkr_force(j.pm, j.cs.law.jkr, a), force, 1e-10 * std::abs(force)) << "x = " << x;
       }
       // The dimensional curves of the header agree with the normalised ones.
-      EXPECT_NEAR(jkr_overlap(j.pm, j.cs, a_exact), delta, 1e-12 * std::abs(delta) + 1e-12 * j.cs.delta_C);
+      EXPECT_NEAR(jkr_overlap(j.pm, j.cs.law.jkr, a_exact), delta, 1e-12 * std::abs(delta) + 1e-12 * j.cs.law.jkr.delta_C);
     }
     EXPECT_EQ(negative_overlap, 6);
     EXPECT_EQ(positive_overlap, 9);
@@ -77,26 +77,26 @@ TEST(JkrNormal, ScalesHaveTheirDefiningProperties) {
   // Values from the formulas of docs/methods/contact.md, written out independently here.
   const double E_star = 1.0 / ((1 - 0.09) / 1e8 + (1 - 0.0625) / 3e9);
   EXPECT_NEAR(j.pm.E_star, E_star, 1e-12 * E_star);
-  EXPECT_NEAR(j.cs.a0, std::pow(9.0 * kPi * 0.02 * R * R / (2.0 * E_star), 1.0 / 3.0), 1e-12 * j.cs.a0);
-  EXPECT_NEAR(j.cs.F_C, 1.5 * kPi * 0.02 * R, 1e-15);
-  EXPECT_NEAR(j.cs.delta_C, j.cs.a0 * j.cs.a0 / (2.0 * std::pow(6.0, 1.0 / 3.0) * R), 1e-12 * j.cs.delta_C);
+  EXPECT_NEAR(j.cs.law.jkr.a0, std::pow(9.0 * kPi * 0.02 * R * R / (2.0 * E_star), 1.0 / 3.0), 1e-12 * j.cs.law.jkr.a0);
+  EXPECT_NEAR(j.cs.law.jkr.F_C, 1.5 * kPi * 0.02 * R, 1e-15);
+  EXPECT_NEAR(j.cs.law.jkr.delta_C, j.cs.law.jkr.a0 * j.cs.law.jkr.a0 / (2.0 * std::pow(6.0, 1.0 / 3.0) * R), 1e-12 * j.cs.law.jkr.delta_C);
   // a0 is the radius at zero load; the most tensile force on the branch is -F_C, at
   // a = a0 / 2^(2/3); the fold (d delta / d a = 0) is at a_min, delta = -delta_C.
-  EXPECT_NEAR(jkr_force(j.pm, j.cs, j.cs.a0), 0.0, 1e-12 * j.cs.F_C);
-  EXPECT_NEAR(jkr_force(j.pm, j.cs, j.cs.a0 / std::cbrt(4.0)), -j.cs.F_C, 1e-12 * j.cs.F_C);
-  EXPECT_NEAR(jkr_overlap(j.pm, j.cs, j.cs.a_min), -j.cs.delta_C, 1e-12 * j.cs.delta_C);
-  const double h = 1e-6 * j.cs.a_min;
-  const double slope = (jkr_overlap(j.pm, j.cs, j.cs.a_min + h) - jkr_overlap(j.pm, j.cs, j.cs.a_min - h)) / (2 * h);
-  EXPECT_NEAR(slope * j.cs.a_min / j.cs.delta_C, 0.0, 1e-6);
+  EXPECT_NEAR(jkr_force(j.pm, j.cs.law.jkr, j.cs.law.jkr.a0), 0.0, 1e-12 * j.cs.law.jkr.F_C);
+  EXPECT_NEAR(jkr_force(j.pm, j.cs.law.jkr, j.cs.law.jkr.a0 / std::cbrt(4.0)), -j.cs.law.jkr.F_C, 1e-12 * j.cs.law.jkr.F_C);
+  EXPECT_NEAR(jkr_overlap(j.pm, j.cs.law.jkr, j.cs.law.jkr.a_min), -j.cs.law.jkr.delta_C, 1e-12 * j.cs.law.jkr.delta_C);
+  const double h = 1e-6 * j.cs.law.jkr.a_min;
+  const double slope = (jkr_overlap(j.pm, j.cs.law.jkr, j.cs.law.jkr.a_min + h) - jkr_overlap(j.pm, j.cs.law.jkr, j.cs.law.jkr.a_min - h)) / (2 * h);
+  EXPECT_NEAR(slope * j.cs.law.jkr.a_min / j.cs.law.jkr.delta_C, 0.0, 1e-6);
   // Below the fold no attached state exists: the radius stays a_min.
-  EXPECT_EQ(jkr_contact_radius(j.pm, j.cs, -1.5 * j.cs.delta_C, 0.0), j.cs.a_min);
+  EXPECT_EQ(jkr_contact_radius(j.pm, j.cs.law.jkr, -1.5 * j.cs.law.jkr.delta_C, 0.0), j.cs.law.jkr.a_min);
 }
 
 TEST(JkrNormal, ZeroWorkOfAdhesionIsHertzExactly) {
   const Jkr j = make_jkr(0.0);
-  EXPECT_EQ(j.cs.a0, 0.0);
-  EXPECT_EQ(j.cs.F_C, 0.0);
-  EXPECT_EQ(j.cs.delta_C, 0.0);
+  EXPECT_EQ(j.cs.law.jkr.a0, 0.0);
+  EXPECT_EQ(j.cs.law.jkr.F_C, 0.0);
+  EXPECT_EQ(j.cs.law.jkr.delta_C, 0.0);
   const double R = j.cs.R_star;
   for (double delta : {1e-12, 3e-10, 1e-8, 2e-7}) {
     const double hertz = (4.0 / 3.0) * j.pm.E_star * std::sqrt(R) * std::pow(delta, 1.5);
@@ -107,9 +107,9 @@ TEST(JkrNormal, ZeroWorkOfAdhesionIsHertzExactly) {
     ASSERT_TRUE(r.active);
     EXPECT_NEAR(r.F_ne, hertz, 2e-16 * hertz);
     EXPECT_EQ(r.a, std::sqrt(R * delta));
-    EXPECT_EQ(jkr_contact_radius(j.pm, j.cs, delta, 0.0), std::sqrt(R * delta));
-    EXPECT_NEAR(jkr_force(j.pm, j.cs, r.a), hertz, 1e-14 * hertz);
-    EXPECT_NEAR(jkr_energy(j.pm, j.cs, delta), 0.4 * hertz * delta, 1e-14 * hertz * delta);
+    EXPECT_EQ(jkr_contact_radius(j.pm, j.cs.law.jkr, delta, 0.0), std::sqrt(R * delta));
+    EXPECT_NEAR(jkr_force(j.pm, j.cs.law.jkr, r.a), hertz, 1e-14 * hertz);
+    EXPECT_NEAR(jkr_energy(j.pm, j.cs.law.jkr, delta), 0.4 * hertz * delta, 1e-14 * hertz * delta);
   }
   // Hertz contacts end as soon as the surfaces part, and carry no force before touching.
   ContactHistory h;
@@ -124,15 +124,15 @@ TEST(JkrNormal, ZeroWorkOfAdhesionIsHertzExactly) {
 TEST(JkrNormal, EnergyDerivativeIsTheForce) {
   for (double gamma : {0.0, 0.02, 0.2}) {
     const Jkr j = make_jkr(gamma);
-    const double scale = gamma > 0.0 ? j.cs.delta_C : 1e-9;
-    EXPECT_EQ(jkr_energy(j.pm, j.cs, -j.cs.delta_C), 0.0);
+    const double scale = gamma > 0.0 ? j.cs.law.jkr.delta_C : 1e-9;
+    EXPECT_EQ(jkr_energy(j.pm, j.cs.law.jkr, -j.cs.law.jkr.delta_C), 0.0);
     for (double d : {-0.9, -0.5, -0.1, 0.0, 0.3, 1.0, 5.0, 40.0}) {
       if (gamma == 0.0 && d <= 0.0) continue;
       const double delta = d * scale;
       const double h = 1e-5 * scale;
-      const double dU = (jkr_energy(j.pm, j.cs, delta + h) - jkr_energy(j.pm, j.cs, delta - h)) / (2.0 * h);
-      const double F = jkr_force(j.pm, j.cs, jkr_contact_radius(j.pm, j.cs, delta, 0.0));
-      const double F_scale = gamma > 0.0 ? j.cs.F_C : std::abs(F);
+      const double dU = (jkr_energy(j.pm, j.cs.law.jkr, delta + h) - jkr_energy(j.pm, j.cs.law.jkr, delta - h)) / (2.0 * h);
+      const double F = jkr_force(j.pm, j.cs.law.jkr, jkr_contact_radius(j.pm, j.cs.law.jkr, delta, 0.0));
+      const double F_scale = gamma > 0.0 ? j.cs.law.jkr.F_C : std::abs(F);
       EXPECT_NEAR(dU, F, 1e-6 * std::max(std::abs(F), F_scale)) << "gamma " << gamma << " delta/scale " << d;
     }
   }
@@ -142,7 +142,7 @@ TEST(JkrNormal, EnergyDerivativeIsTheForce) {
 // testing machine would, with the full law (no damping needed: v_rel = 0).
 TEST(JkrNormal, DisplacementControlledPullOff) {
   const Jkr j = make_jkr(0.02);
-  const double dC = j.cs.delta_C;
+  const double dC = j.cs.law.jkr.delta_C;
   ContactHistory h;
   ContactKinematics k;
   // Approach: no force until the surfaces touch.
@@ -154,8 +154,8 @@ TEST(JkrNormal, DisplacementControlledPullOff) {
   k.delta = 0.0;
   ContactResult r = evaluate_contact(j.pm, j.cs, k, 1e-9, h);
   ASSERT_TRUE(r.active);
-  EXPECT_NEAR(r.a, std::cbrt(4.0 / 9.0) * j.cs.a0, 1e-12 * j.cs.a0);
-  EXPECT_NEAR(r.F_ne, -8.0 / 9.0 * j.cs.F_C, 1e-12 * j.cs.F_C);
+  EXPECT_NEAR(r.a, std::cbrt(4.0 / 9.0) * j.cs.law.jkr.a0, 1e-12 * j.cs.law.jkr.a0);
+  EXPECT_NEAR(r.F_ne, -8.0 / 9.0 * j.cs.law.jkr.F_C, 1e-12 * j.cs.law.jkr.F_C);
   // Load to 3 delta_C, then unload until it breaks.
   const int n = 20000;
   for (int s = 0; s <= n; ++s) {
@@ -177,13 +177,13 @@ TEST(JkrNormal, DisplacementControlledPullOff) {
     last_force = r.F_ne;
     min_force = std::min(min_force, r.F_ne);
   }
-  EXPECT_NEAR(-min_force, 1.5 * kPi * 0.02 * j.cs.R_star, 0.01 * j.cs.F_C);
+  EXPECT_NEAR(-min_force, 1.5 * kPi * 0.02 * j.cs.R_star, 0.01 * j.cs.law.jkr.F_C);
   EXPECT_GT(last_active, -dC);
   EXPECT_LE(broke_at, -dC);
   EXPECT_NEAR(last_active, -dC, 1e-4 * dC);
   // F at the fold is (4/36 - 4/6) F_C; a step of 5.6e-5 delta_C short of it, a differs by
   // ~sqrt(5.6e-5) relative (a ~ sqrt(delta + delta_C) there), hence the 1 % tolerance.
-  EXPECT_NEAR(last_force, -5.0 / 9.0 * j.cs.F_C, 1e-2 * j.cs.F_C);
+  EXPECT_NEAR(last_force, -5.0 / 9.0 * j.cs.law.jkr.F_C, 1e-2 * j.cs.law.jkr.F_C);
   EXPECT_FALSE(h.touching);
   // Once broken, the approach branch applies again: nothing until the next touch.
   k.delta = -0.5 * dC;

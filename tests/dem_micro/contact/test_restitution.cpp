@@ -99,7 +99,7 @@ TEST(HertzContact, ContactTimeMatchesJohnson) {
 double adhesion_loss_by_quadrature(const PairMaterial& pm, const ContactScale& cs) {
   const double R = cs.R_star;
   const double c = std::sqrt(2.0 * std::numbers::pi * pm.gamma / pm.E_star);
-  const double a_lo = cs.a0 / std::cbrt(36.0);  // d delta / d a = 0 there
+  const double a_lo = cs.law.jkr.a0 / std::cbrt(36.0);  // d delta / d a = 0 there
   const double a_hi = std::cbrt(c * c * R * R);  // delta(a) = 0
   auto integrand = [&](double a) {
     const double force = 4.0 * pm.E_star * a * a * a / (3.0 * R) - std::sqrt(8.0 * std::numbers::pi * pm.gamma * pm.E_star * a * a * a);
@@ -134,7 +134,7 @@ TEST(JkrSticking, BisectionMatchesEnergyBalance) {
       s.cs = p.cs;
       s.radius_sum = p.radius_sum;
       s.speed = v;
-      s.dt = std::min(test::hertz_contact_time(p.pm, p.cs, v) / 2000.0, p.cs.delta_C / v / 200.0);
+      s.dt = std::min(test::hertz_contact_time(p.pm, p.cs, v) / 2000.0, p.cs.law.jkr.delta_C / v / 200.0);
       s.max_time = 4000.0 * s.dt + 40.0 * test::hertz_contact_time(p.pm, p.cs, v);
       return test::integrate_head_on(s);
     };

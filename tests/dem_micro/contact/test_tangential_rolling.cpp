@@ -42,7 +42,7 @@ ContactHistory touching_history(const PairSetup& s, double delta) {
 
 TEST(Tangential, StickingSpringIsMindlin) {
   const PairSetup s = make_setup(0.02, 0.5, 0.0);
-  const double delta = 2.0 * s.cs.delta_C;
+  const double delta = 2.0 * s.cs.law.jkr.delta_C;
   ContactHistory h = touching_history(s, delta);
   ContactKinematics k;
   k.delta = delta;
@@ -63,7 +63,7 @@ TEST(Tangential, StickingSpringIsMindlin) {
 TEST(Tangential, CoulombLimitWithAdhesionAndScaledBackSpring) {
   for (double delta_over_dC : {-0.5, 0.5, 4.0}) {  // includes a tensile contact (F_ne < 0)
     const PairSetup s = make_setup(0.02, 0.3, 0.0);
-    const double delta = delta_over_dC * s.cs.delta_C;
+    const double delta = delta_over_dC * s.cs.law.jkr.delta_C;
     ContactHistory h = touching_history(s, delta);
     ContactKinematics k;
     k.delta = delta;
@@ -74,12 +74,12 @@ TEST(Tangential, CoulombLimitWithAdhesionAndScaledBackSpring) {
     for (int step = 0; step < 2000; ++step) {
       r = evaluate_contact(s.pm, s.cs, k, 1e-9, h);
       const Vec3 F_t = r.force_on_i - r.force_on_i.dot(k.n) * k.n;
-      const double limit = 0.3 * std::abs(r.F_ne + 2.0 * s.cs.F_C);
+      const double limit = 0.3 * std::abs(r.F_ne + 2.0 * s.cs.law.jkr.F_C);
       EXPECT_LE(F_t.norm(), limit * (1.0 + 1e-12));
       slid = slid || r.sliding;
     }
     ASSERT_TRUE(slid);
-    const double limit = 0.3 * std::abs(r.F_ne + 2.0 * s.cs.F_C);
+    const double limit = 0.3 * std::abs(r.F_ne + 2.0 * s.cs.law.jkr.F_C);
     EXPECT_GT(limit, 0.0);
     const Vec3 F_t = r.force_on_i - r.force_on_i.dot(k.n) * k.n;
     EXPECT_NEAR(F_t.norm(), limit, 1e-12 * limit);
@@ -91,7 +91,7 @@ TEST(Tangential, CoulombLimitWithAdhesionAndScaledBackSpring) {
 
 TEST(Tangential, SpringIsRotatedIntoTheNewTangentPlane) {
   const PairSetup s = make_setup(0.02, 0.5, 0.0);
-  const double delta = s.cs.delta_C;
+  const double delta = s.cs.law.jkr.delta_C;
   ContactHistory h = touching_history(s, delta);
   h.xi = Vec3(2e-10, 1e-10, 0.0);
   const double len = h.xi.norm();
@@ -113,9 +113,9 @@ TEST(Tangential, SpringIsRotatedIntoTheNewTangentPlane) {
 
 TEST(Tangential, ZeroFrictionGivesNoTangentialForce) {
   const PairSetup s = make_setup(0.02, 0.0, 0.0, 0.5);
-  ContactHistory h = touching_history(s, s.cs.delta_C);
+  ContactHistory h = touching_history(s, s.cs.law.jkr.delta_C);
   ContactKinematics k;
-  k.delta = s.cs.delta_C;
+  k.delta = s.cs.law.jkr.delta_C;
   k.v_rel = Vec3(0.3, 0.1, -0.01);
   const ContactResult r = evaluate_contact(s.pm, s.cs, k, 1e-9, h);
   EXPECT_EQ(r.force_on_i.x(), 0.0);
@@ -126,14 +126,14 @@ TEST(Tangential, ZeroFrictionGivesNoTangentialForce) {
 TEST(Rolling, ConstantTorqueOpposesRelativeSpin) {
   const double mu_r = 0.05;
   const PairSetup s = make_setup(0.02, 0.5, mu_r);
-  const double delta = 2.0 * s.cs.delta_C;
+  const double delta = 2.0 * s.cs.law.jkr.delta_C;
   ContactHistory h = touching_history(s, delta);
   ContactKinematics k;
   k.delta = delta;
   for (const Vec3& w : {Vec3(1e3, 0, 0), Vec3(0, -3e5, 2e4), Vec3(5e6, 5e6, 0)}) {
     k.omega_rel = w;
     const ContactResult r = evaluate_contact(s.pm, s.cs, k, 1e-9, h);
-    const double M = mu_r * s.cs.R_star * std::abs(r.F_ne + 2.0 * s.cs.F_C);
+    const double M = mu_r * s.cs.R_star * std::abs(r.F_ne + 2.0 * s.cs.law.jkr.F_C);
     EXPECT_NEAR((r.rolling_torque_on_i + M * w.normalized()).norm(), 0.0, 1e-12 * M);
   }
 }
@@ -141,13 +141,13 @@ TEST(Rolling, ConstantTorqueOpposesRelativeSpin) {
 TEST(Rolling, SwitchedOffBelowOneStepSpinChange) {
   const double mu_r = 0.05;
   const PairSetup s = make_setup(0.02, 0.5, mu_r);
-  const double delta = s.cs.delta_C;
+  const double delta = s.cs.law.jkr.delta_C;
   ContactHistory h = touching_history(s, delta);
   ContactKinematics k;
   k.delta = delta;
   const double dt = 1e-9;
   const ContactResult probe = evaluate_contact(s.pm, s.cs, k, dt, h);
-  const double M = mu_r * s.cs.R_star * std::abs(probe.F_ne + 2.0 * s.cs.F_C);
+  const double M = mu_r * s.cs.R_star * std::abs(probe.F_ne + 2.0 * s.cs.law.jkr.F_C);
   const double w_min = M * dt / (0.4 * s.cs.m_star * s.cs.R_star * s.cs.R_star);
   k.omega_rel = Vec3(0.5 * w_min, 0, 0);
   EXPECT_EQ(evaluate_contact(s.pm, s.cs, k, dt, h).rolling_torque_on_i.norm(), 0.0);
@@ -157,9 +157,9 @@ TEST(Rolling, SwitchedOffBelowOneStepSpinChange) {
 
 TEST(Rolling, ZeroRollingFrictionDoesNoRollingWork) {
   const PairSetup s = make_setup(0.02, 0.5, 0.0);
-  ContactHistory h = touching_history(s, s.cs.delta_C);
+  ContactHistory h = touching_history(s, s.cs.law.jkr.delta_C);
   ContactKinematics k;
-  k.delta = s.cs.delta_C;
+  k.delta = s.cs.law.jkr.delta_C;
   for (const Vec3& w : {Vec3(1e6, 0, 0), Vec3(0, 1, 0), Vec3(3e7, -1e7, 2e5)}) {
     k.omega_rel = w;
     EXPECT_EQ(evaluate_contact(s.pm, s.cs, k, 1e-9, h).rolling_torque_on_i, Vec3::Zero());

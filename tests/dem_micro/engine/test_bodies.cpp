@@ -217,7 +217,7 @@ TEST(Bodies, SiteWorkOfAdhesionSetsThePullOffForceOfThatSite) {
   for (int k = 0; k < 2; ++k) {
     const double gamma = std::sqrt(b.site_work_of_adhesion[static_cast<std::size_t>(k)] * 0.02);
     EXPECT_NEAR(w.pair_material(fine, k).gamma, gamma, 1e-15);
-    EXPECT_NEAR(w.contact_scale(fine, k).F_C, 1.5 * std::numbers::pi * gamma * R_star, 1e-12 * gamma * R_star);
+    EXPECT_NEAR(w.jkr_scale(fine, k).F_C, 1.5 * std::numbers::pi * gamma * R_star, 1e-12 * gamma * R_star);
   }
 }
 

@@ -148,12 +148,12 @@ TEST(Energy, ContactEnergyIsThePotentialOfTheAppliedForce) {
     const PairMaterial& pm = w.pair_material(0, 1);
     const ContactScale cs = w.contact_scale(0, 1);
     const double h = 1e-12;
-    const double dUdd = (jkr_energy(pm, cs, delta + h) - jkr_energy(pm, cs, delta - h)) / (2 * h);
-    const double a = jkr_contact_radius(pm, cs, delta, 0.0);
-    EXPECT_NEAR(dUdd, jkr_force(pm, cs, a), 1e-5 * cs.F_C) << "delta " << delta;
+    const double dUdd = (jkr_energy(pm, cs.law.jkr, delta + h) - jkr_energy(pm, cs.law.jkr, delta - h)) / (2 * h);
+    const double a = jkr_contact_radius(pm, cs.law.jkr, delta, 0.0);
+    EXPECT_NEAR(dUdd, jkr_force(pm, cs.law.jkr, a), 1e-5 * cs.law.jkr.F_C) << "delta " << delta;
     // The force on j (along +x, n from 0 to 1) is F_ne: repulsive pushes it away.
-    EXPECT_NEAR(w.force(1).x(), jkr_force(pm, cs, a), 1e-9 * cs.F_C) << "delta " << delta;
-    EXPECT_NEAR(w.contact_potential_energy(), jkr_energy(pm, cs, delta), 1e-12 * cs.F_C * cs.delta_C);
+    EXPECT_NEAR(w.force(1).x(), jkr_force(pm, cs.law.jkr, a), 1e-9 * cs.law.jkr.F_C) << "delta " << delta;
+    EXPECT_NEAR(w.contact_potential_energy(), jkr_energy(pm, cs.law.jkr, delta), 1e-12 * cs.law.jkr.F_C * cs.law.jkr.delta_C);
   }
 }
 

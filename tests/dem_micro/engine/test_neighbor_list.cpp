@@ -266,7 +266,7 @@ TEST(NeighborList, StretchedAdhesiveContactSurvivesARebuild) {
     const std::vector<ContactInfo> c = a.contacts();
     ASSERT_EQ(c.size(), 1u) << "the contact broke at step " << k;
     min_overlap = std::min(min_overlap, c[0].overlap);
-    if (c[0].overlap < -0.3 * cs.delta_C) {
+    if (c[0].overlap < -0.3 * cs.law.jkr.delta_C) {
       EXPECT_GT(c[0].force_on_i.x(), 0.0);  // tensile: i is pulled towards j (+x)
       a.request_rebuild();
       ++stretched_rebuilds;
@@ -275,7 +275,7 @@ TEST(NeighborList, StretchedAdhesiveContactSurvivesARebuild) {
     b.step();
   }
   EXPECT_GT(stretched_rebuilds, 0);
-  EXPECT_LT(min_overlap, -0.5 * cs.delta_C);
+  EXPECT_LT(min_overlap, -0.5 * cs.law.jkr.delta_C);
   EXPECT_GT(a.stats().rebuilds, b.stats().rebuilds);
   ASSERT_EQ(b.contacts().size(), 1u);
   EXPECT_EQ(a.position(1), b.position(1));

@@ -270,7 +270,7 @@ TEST(Agglomerate, StretchedNeckIsReattached) {
   World probe(wd);
   probe.add_sphere(SphereDef{.position = Eigen::Vector3d::Zero()});
   probe.add_sphere(SphereDef{.position = Eigen::Vector3d(5e-6, 0, 0)});
-  const double delta_c = probe.contact_scale(0, 1).delta_C;
+  const double delta_c = probe.jkr_scale(0, 1).delta_C;
   ASSERT_GT(delta_c, 1e-9);
   a.positions = {Eigen::Vector3d::Zero(), Eigen::Vector3d(5e-6 + 0.5 * delta_c, 0, 0)};
   a.contacts = {{0, 1}};

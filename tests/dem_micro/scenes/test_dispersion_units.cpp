@@ -36,7 +36,7 @@ BlendMaterials materials() {
 
 double delta_c(const Species& a, const Species& b, double gamma) {
   const double r_star = a.radius * b.radius / (a.radius + b.radius);
-  return make_contact_scale(make_pair_material(a.material, b.material, gamma), r_star, 1.0).delta_C;
+  return make_jkr_scale(make_pair_material(a.material, b.material, gamma), r_star).delta_C;
 }
 
 // Carriers 0 (origin) and 1 (43 um along x), 20 um; drug 2 .. 10; fines 11, 12.
