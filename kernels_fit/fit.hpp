@@ -25,6 +25,7 @@
 #include "records/kernel_record.hpp"
 
 #include <cstdint>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -80,6 +81,9 @@ struct FitOptions {
   // or "exclude_groups.<i>" otherwise).
   std::vector<double> exclude_speeds;
   std::vector<GroupExclusion> exclude_groups;
+  // Progress: called with (steps done, steps in all), a step being one group's family comparison
+  // or its final fit (two per group). Optional.
+  std::function<void(int, int)> on_step;
 };
 
 // Fits a kernel set to one or several tables. Throws FitError on bad input.

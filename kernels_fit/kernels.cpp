@@ -497,7 +497,15 @@ records::KernelSet fit_kernels(const std::vector<ImpactTable>& tables, const Fit
   const std::vector<GroupData> groups = collect_groups(tables, options);
   std::vector<Compared> compared;
   compared.reserve(groups.size());
-  for (const auto& g : groups) compared.push_back(compare_group(g, options));
+  const int steps = 2 * static_cast<int>(groups.size());
+  int done = 0;
+  auto step = [&] {
+    if (options.on_step) options.on_step(++done, steps);
+  };
+  for (const auto& g : groups) {
+    compared.push_back(compare_group(g, options));
+    step();
+  }
   std::vector<const FamilyComparison*> cap, lar;
   for (std::size_t i = 0; i < compared.size(); ++i) {
     cap.push_back(groups[i].capture_point ? nullptr : &compared[i].capture);
@@ -514,6 +522,7 @@ records::KernelSet fit_kernels(const std::vector<ImpactTable>& tables, const Fit
   for (std::size_t i = 0; i < groups.size(); ++i) {
     set.groups.push_back(fit_group(groups[i], set.family, set.largest_fragment_family, compared[i].capture,
                                    compared[i].largest, options));
+    step();
   }
   for (const auto& t : tables) {
     set.source_files.push_back(t.source);
@@ -534,6 +543,7 @@ records::KernelSet add_carrier(const records::KernelSet& existing, const std::ve
   o.gof_replicates = existing.gof_replicates;
   const std::vector<GroupData> groups = collect_groups(tables, o);
   records::KernelSet set = existing;
+  int done = 0;
   for (const auto& g : groups) {
     const auto& [carrier_id, name, speed] = g.key;
     for (const auto& old : existing.groups) {
@@ -543,7 +553,9 @@ records::KernelSet add_carrier(const records::KernelSet& existing, const std::ve
       }
     }
     const Compared c = compare_group(g, o);
+    if (o.on_step) o.on_step(++done, 2 * static_cast<int>(groups.size()));
     set.groups.push_back(fit_group(g, existing.family, existing.largest_fragment_family, c.capture, c.largest, o));
+    if (o.on_step) o.on_step(++done, 2 * static_cast<int>(groups.size()));
   }
   std::stable_sort(set.groups.begin(), set.groups.end(), [](const records::KernelGroup& a, const records::KernelGroup& b) {
     return std::tie(a.carrier_id, a.carrier_name, a.speed_m_s) < std::tie(b.carrier_id, b.carrier_name, b.speed_m_s);

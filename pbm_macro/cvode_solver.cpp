@@ -257,6 +257,7 @@ MeanFieldResult solve_mean_field(const Problem& problem, const SolverOptions& op
       model.project(yd, nullptr, nullptr, user.w.data());
     }
     record(tout);
+    if (options.on_output) options.on_output(res.samples.size() - 1);
   }
 
   long v = 0;

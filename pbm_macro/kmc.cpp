@@ -316,6 +316,7 @@ KmcResult run_kmc(const Problem& problem, const KmcOptions& options) {
   std::vector<std::vector<Observed>> all(static_cast<std::size_t>(options.replicates));
   std::vector<long> events(all.size(), 0);
   std::vector<std::exception_ptr> errors(all.size());
+  int finished = 0;
 #pragma omp parallel for schedule(dynamic)
   for (int r = 0; r < options.replicates; ++r) {
     try {
@@ -323,6 +324,11 @@ KmcResult run_kmc(const Problem& problem, const KmcOptions& options) {
       events[static_cast<std::size_t>(r)] = rep.run(problem.output_times, all[static_cast<std::size_t>(r)], options.max_events);
     } catch (...) {
       errors[static_cast<std::size_t>(r)] = std::current_exception();  // rethrown outside the team
+    }
+#pragma omp critical(admix_kmc_progress)
+    {
+      ++finished;
+      if (options.on_replicate) options.on_replicate(finished);
     }
   }
   for (const auto& e : errors)

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -167,6 +168,8 @@ struct SolverOptions {
   LinearSolver linear = LinearSolver::Auto;
   long auto_krylov_states = 200;  // Auto: the Krylov path from this many states up
   int krylov_max_dim = 20;        // GMRES subspace size
+  // Called with the number of output times reached (1 .. output_times.size()), for progress.
+  std::function<void(std::size_t)> on_output;
 };
 
 // Observables at one time.
@@ -228,6 +231,8 @@ struct KmcOptions {
   std::uint64_t seed = 1;
   int n_carriers = 0;  // 0: round(population.n_carriers)
   long max_events = 200000000;
+  // Called (from any thread, one call at a time) with the number of replicates finished.
+  std::function<void(int)> on_replicate;
 };
 
 struct KmcSeries {
@@ -246,6 +251,8 @@ struct KmcResult {
 
 KmcResult run_kmc(const Problem& problem, const KmcOptions& options = {});
 
+// Every problem of a problem, each naming its item (empty: a valid problem).
+std::vector<InputError> problems(const Problem& problem);
 // Checks a problem and throws InputError naming the first bad item.
 void validate(const Problem& problem);
 

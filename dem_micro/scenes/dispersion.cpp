@@ -109,6 +109,16 @@ double bounding_radius(const DispersionCarrier& c) {
   return r;
 }
 
+int shell_capacity(const DispersionDef& d) {
+  constexpr double kRsaSaturation = 0.3841;
+  const double r = d.drug.radius;
+  const double r_in = (d.body ? bounding_radius(*d.body) : d.carrier.radius) + r + d.shell_gap;
+  const double r_out = r_in + d.shell_thickness;
+  const double swept = std::pow(r_out + r, 3) - std::pow(std::max(r_in - r, 0.0), 3);
+  const double n = kRsaSaturation * swept / (r * r * r);
+  return n < 2e9 ? static_cast<int>(n) : 2000000000;
+}
+
 void validate_dispersion(const DispersionDef& d) {
   if (d.n_drug < 1) fail("the unit needs at least one drug particle (n_drug = " + std::to_string(d.n_drug) + ")");
   if (d.speeds.empty()) fail("at least one impact speed is needed");
@@ -145,6 +155,13 @@ void validate_dispersion(const DispersionDef& d) {
   validate_counts(d.azimuth_bins, 1, "azimuth_bins");
   validate_counts(d.force_bins, 1, "force_bins");
   validate_counts(d.threads, 0, "threads");
+  // Last: the shell needs the checked sizes and body.
+  if (d.n_drug > shell_capacity(d))
+    fail("n_drug = " + std::to_string(d.n_drug) + " cannot be placed: the placement shell" +
+         (d.body ? " of carrier '" + d.body->name + "'" : std::string()) + " holds at most about " +
+         std::to_string(shell_capacity(d)) +
+         " drug particles (random sequential addition saturates at packing 0.384); lower n_drug or widen "
+         "shell_thickness");
 }
 
 DispersionResult run_dispersion(const DispersionDef& def, const DispersionProgress& progress) {

@@ -158,8 +158,16 @@ struct DispersionResult {
   double wall_z_m = 0.0;
 };
 
-// Throws std::invalid_argument naming the item (no drug, a speed <= 0, bad species, ...).
+// Throws std::invalid_argument naming the item (no drug, a speed <= 0, bad species, more drug
+// than the placement shell holds, ...).
 void validate_dispersion(const DispersionDef& def);
+
+// About the most drug particles the placement shell can take without overlaps: random sequential
+// addition saturates at a packing fraction of 0.3841 (Torquato, Uche and Stillinger 2006, Phys.
+// Rev. E 74, 061308), here of the shell swept by the drug spheres, [R_in - r, R_out + r]. Thin
+// shells are near the surface value (0.547 of the area) within 5 %. A load above it cannot be
+// placed, however long the placement tries.
+int shell_capacity(const DispersionDef& def);
 
 // Progress: stage (0 building, 1 + k impact k), steps so far in it.
 using DispersionProgress = std::function<void(int stage, std::int64_t step)>;

@@ -10,6 +10,7 @@
 // way when it is not given a stored file.
 #include "pipeline/commands/dem_keys.hpp"
 #include "pipeline/commands/registry.hpp"
+#include "pipeline/commands/validation.hpp"
 
 #include "dem_micro/scenes/agglomerate.hpp"
 #include "pipeline/io/agglomerate_io.hpp"
@@ -93,6 +94,11 @@ Command make_agglomerate_command() {
   c.help = "build an agglomerate of adhesive primaries (pulled together and relaxed) and store it for reuse";
   c.schema = agglomerate_schema;
   c.run = run_agglomerate;
+  c.validate = [](const config::Config& cfg) {
+    Checks checks(cfg);
+    read_agglomerate_def(cfg, checks);
+    return checks.diagnostics();
+  };
   return c;
 }
 

@@ -297,6 +297,15 @@ void write_carrier(io::H5Writer& w, const shapes::CarrierBuild& b, int id, const
   }
 }
 
+// The carrier definitions and every problem of them (at least one table; each read by read_carrier).
+std::vector<shapes::CarrierBuildDef> read_carriers(const config::Config& cfg, std::vector<config::Diagnostic>& errors) {
+  const std::vector<std::string> names = cfg.tables("carriers");
+  if (names.empty()) errors.push_back(cfg.error("carriers", "no [carriers.<name>] table: nothing to build"));
+  std::vector<shapes::CarrierBuildDef> defs;
+  for (size_t i = 0; i < names.size(); ++i) defs.push_back(read_carrier(cfg, names[i], static_cast<int>(i), errors));
+  return defs;
+}
+
 int run_carriers(const config::Config& cfg, const CommonOptions& opts) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<std::string> names = cfg.tables("carriers");
@@ -420,6 +429,11 @@ Command make_carriers_command() {
   c.help = "generate carrier shapes from Fourier spectra: meshes, shape metrics, multisphere bodies";
   c.schema = carriers_schema;
   c.run = run_carriers;
+  c.validate = [](const config::Config& cfg) {
+    std::vector<config::Diagnostic> errors;
+    read_carriers(cfg, errors);
+    return errors;
+  };
   return c;
 }
 

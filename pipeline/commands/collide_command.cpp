@@ -11,6 +11,7 @@
 // tables. Results: HDF5 with provenance (pipeline/io/provenance.hpp).
 #include "pipeline/commands/dem_keys.hpp"
 #include "pipeline/commands/registry.hpp"
+#include "pipeline/commands/validation.hpp"
 
 #include "dem_micro/scenes/collide.hpp"
 #include "pipeline/io/h5.hpp"
@@ -136,7 +137,7 @@ dem::Species read_sphere(const config::Config& c, const std::string& prefix, con
   return s;
 }
 
-dem::CollideDef read_def(const config::Config& c) {
+dem::CollideDef read_def(const config::Config& c, Checks& checks) {
   dem::CollideDef d;
   d.projectile = read_sphere(c, "projectile", dem::Species{});
   d.target = c.string("target") == "wall" ? dem::CollideTarget::Wall : dem::CollideTarget::Sphere;
@@ -150,8 +151,20 @@ dem::CollideDef read_def(const config::Config& c) {
   read_speed_bounds(c, "", d);
   std::vector<dem::Species> species{d.projectile};
   if (d.target == dem::CollideTarget::Sphere) species.push_back(d.target_sphere);
-  check_time_step(c, "", d.dt, species);
+  checks.guard("dt", [&] { check_time_step(c, "", d.dt, species); });
   if (c.has("max_time")) d.max_time = c.real("max_time");
+  // The bisection needs a bracket (dem::find_sticking_velocity).
+  if (c.string("mode") == "sweep" && !(c.real("sweep.v_max") > c.real("sweep.v_min")))
+    checks.fail(c.given("sweep.v_max") ? "sweep.v_max" : "sweep.v_min",
+                fmt::format("the sweep needs v_min < v_max (got v_min = {:g} m/s, v_max = {:g} m/s)", c.real("sweep.v_min"),
+                            c.real("sweep.v_max")));
+  return d;
+}
+
+dem::CollideDef read_def(const config::Config& c) {
+  Checks checks(c);
+  dem::CollideDef d = read_def(c, checks);
+  checks.raise();
   return d;
 }
 
@@ -290,6 +303,11 @@ Command make_collide_command() {
   c.help = "two bodies meeting head-on: restitution, quasi-static pull-off curve, or sticking-velocity bisection";
   c.schema = collide_schema;
   c.run = run_collide;
+  c.validate = [](const config::Config& cfg) {
+    Checks checks(cfg);
+    read_def(cfg, checks);
+    return checks.diagnostics();
+  };
   return c;
 }
 

@@ -43,6 +43,11 @@ struct Command {
   // for other bad input, e.g. from a stage library's validation (exit 2), and
   // std::runtime_error for a failed run (exit 1).
   std::function<int(const config::Config&, const CommonOptions&)> run;
+  // Optional: every problem of the resolved config that needs no work (rules across keys,
+  // conflicting keys, the input files it names, what the stage libraries refuse), located and
+  // all collected (validation.hpp). `admix config check` and the run both call it, before any
+  // work; the run then reads the config with the same readers.
+  std::function<std::vector<config::Diagnostic>(const config::Config&)> validate;
   // Optional: extra command-line options/arguments, for commands whose input is not a config
   // (e.g. `admix fit A.h5 B.h5`). When set and `schema` is null, `run_without_config` is called.
   std::function<void(CLI::App&)> extra_options;

@@ -2,6 +2,7 @@
 // `admix config check FILE... [--set key=value]` and `admix config schema [JOB]`. Neither writes a
 // file or runs threads, so `config` takes no -o or --threads; --set belongs to `check` alone.
 #include "pipeline/commands/registry.hpp"
+#include "pipeline/commands/validation.hpp"
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -26,14 +27,11 @@ int check(const ConfigArgs& a, const CommonOptions& opts) {
   std::vector<config::Diagnostic> all;
   for (const auto& f : a.check_files) {
     try {
-      const std::string job = config::read_job(f);
-      const Command* cmd = find_command(job);
-      const auto& schema_of = cmd ? (cmd->schema ? cmd->schema : cmd->optional_schema) : nullptr;
-      if (!schema_of) {
-        all.push_back({f, 0, 0, "job", fmt::format("no subcommand runs job '{}'", job)});
-        continue;
-      }
-      const config::Config cfg = config::load_config(schema_of(), f, a.overrides);
+      const Command* cmd = command_for_job(f);
+      const std::string& job = cmd->name;
+      const auto& schema_of = cmd->schema ? cmd->schema : cmd->optional_schema;
+      // The run's own validation (validation.hpp), so that check passes exactly what the run takes.
+      const config::Config cfg = load_validated(*cmd, schema_of(), f, a.overrides);
       if (a.resolved) std::cout << "# " << f << " (resolved, SI)\n" << cfg.resolved_toml();
       else if (!opts.quiet) std::cout << f << ": ok (job " << job << ")\n";
     } catch (const config::InputError& e) {

@@ -4,6 +4,9 @@
 
 #include "pipeline/commands/progress.hpp"
 #include "pipeline/commands/registry.hpp"
+#include "pipeline/commands/validation.hpp"
+#include "pipeline/io/agglomerate_io.hpp"
+#include "pipeline/io/temp_files.hpp"
 
 #include <fmt/format.h>
 
@@ -110,6 +113,13 @@ void add_agglomerate_keys(Schema& s) {
 }
 
 dem::AgglomerateDef read_agglomerate_def(const config::Config& c) {
+  Checks checks(c);
+  dem::AgglomerateDef d = read_agglomerate_def(c, checks);
+  checks.raise();
+  return d;
+}
+
+dem::AgglomerateDef read_agglomerate_def(const config::Config& c, Checks& checks) {
   dem::AgglomerateDef d;
   d.primary = read_species(c, "primary");
   const std::string p = c.string("agglomerate.placement");
@@ -123,7 +133,7 @@ dem::AgglomerateDef read_agglomerate_def(const config::Config& c) {
   d.lattice_overlap = c.real("agglomerate.lattice_overlap");
   d.seed = static_cast<std::uint64_t>(c.integer("agglomerate.seed"));
   d.pull_fraction = c.real("agglomerate.pull_fraction");
-  read_time_step(c, "agglomerate", d, {d.primary});
+  checks.guard("agglomerate.dt", [&] { read_time_step(c, "agglomerate", d, {d.primary}); });
   d.check_interval = c.integer("agglomerate.check_interval");
   d.steady_tolerance = c.real("agglomerate.steady_tolerance");
   d.ke_tolerance = c.real("agglomerate.ke_tolerance");
@@ -135,24 +145,40 @@ dem::AgglomerateDef read_agglomerate_def(const config::Config& c) {
   d.target_tolerance = c.real("agglomerate.target_tolerance");
   d.pull_interval = c.integer("agglomerate.pull_interval");
   d.require_steady = c.boolean("agglomerate.require_steady");
-  {
-    std::vector<config::Diagnostic> bad;
-    if (d.target_packing_fraction != 0.0 && d.target_packing_fraction < 0.2)
-      bad.push_back(c.error("agglomerate.target_packing_fraction", "must be 0 (off) or in [0.2, 0.64]"));
-    if (d.target_coordination != 0.0 && d.target_coordination < 2.0)
-      bad.push_back(c.error("agglomerate.target_coordination", "must be 0 (off) or in [2, 10]"));
-    if (d.target_packing_fraction > 0.0 && d.placement != dem::AgglomeratePlacement::Ballistic &&
-        !(d.initial_packing_fraction < d.target_packing_fraction))
-      bad.push_back(c.error("agglomerate.initial_packing_fraction", "must be below target_packing_fraction (the pull only compacts)"));
-    if ((d.target_packing_fraction > 0.0 || d.target_coordination > 0.0) && d.placement == dem::AgglomeratePlacement::LatticeSphere)
-      bad.push_back(c.error("agglomerate.placement", "structure targets need a random placement"));
-    if (!bad.empty()) throw config::InputError(bad);
-  }
+  if (d.target_packing_fraction != 0.0 && d.target_packing_fraction < 0.2)
+    checks.fail("agglomerate.target_packing_fraction", "must be 0 (off) or in [0.2, 0.64]");
+  if (d.target_coordination != 0.0 && d.target_coordination < 2.0)
+    checks.fail("agglomerate.target_coordination", "must be 0 (off) or in [2, 10]");
+  if (d.target_packing_fraction > 0.0 && d.placement != dem::AgglomeratePlacement::Ballistic &&
+      !(d.initial_packing_fraction < d.target_packing_fraction))
+    checks.fail("agglomerate.initial_packing_fraction", "must be below target_packing_fraction (the pull only compacts)");
+  if ((d.target_packing_fraction > 0.0 || d.target_coordination > 0.0) && d.placement == dem::AgglomeratePlacement::LatticeSphere)
+    checks.fail("agglomerate.placement", "structure targets need a random placement");
   if (d.pull_fraction > 0.0 && !(d.primary.work_of_adhesion > 0.0))
-    throw config::InputError({c.error("agglomerate.pull_fraction",
-                                      "a centripetal pull scales with the pull-off force: it needs "
-                                      "primary.work_of_adhesion > 0 (or set pull_fraction = 0)")});
+    checks.fail("agglomerate.pull_fraction",
+                "a centripetal pull scales with the pull-off force: it needs primary.work_of_adhesion > 0 (or set "
+                "pull_fraction = 0)");
   return d;
+}
+
+std::optional<dem::Agglomerate> check_agglomerate_file(const config::Config& c, Checks& checks, bool primary_too) {
+  if (!c.has("agglomerate.file")) return std::nullopt;
+  // Written beside agglomerate.file, a build key would be ignored: say so. A file given by --set
+  // (a pipeline's link to its agglomerate stage) replaces the build the config describes.
+  if (c.in_file("agglomerate.file")) {
+    std::vector<std::string> ignored = c.given_below("agglomerate");
+    if (primary_too) {
+      const auto p = c.given_below("primary");
+      ignored.insert(ignored.end(), p.begin(), p.end());
+    }
+    for (const std::string& key : ignored)
+      if (key != "agglomerate.file")
+        checks.fail(key, "conflicts with agglomerate.file, which gives the agglomerate" +
+                             std::string(primary_too ? " and its primary" : "") + ": remove one of them");
+  }
+  std::optional<dem::Agglomerate> a;
+  checks.guard("agglomerate.file", [&] { a = io::read_agglomerate(c.string("agglomerate.file")); });
+  return a;
 }
 
 dem::Agglomerate build_agglomerate_with_progress(const dem::AgglomerateDef& d, const CommonOptions& opts) {
@@ -255,6 +281,25 @@ std::vector<std::string> selected_carriers(const config::Config& cfg, const std:
 
 }  // namespace
 
+void check_carrier_set(const config::Config& cfg, Checks& checks) {
+  if (!cfg.has("carrier.set")) return;
+  const std::filesystem::path set = cfg.string("carrier.set");
+  if (!std::filesystem::is_regular_file(set)) {
+    checks.fail("carrier.set", set.string() + (std::filesystem::exists(set) ? ": not a file" : ": file not found"));
+    return;
+  }
+  if (set.extension() == ".toml") {
+    // A carriers config: its own validation, and the names against the carriers it builds.
+    const Command carriers = make_carriers_command();
+    checks.guard("carrier.set", [&] {
+      const config::Config ccfg = load_validated(carriers, carriers.schema(), set, {"output.meshes=false"});
+      selected_carriers(cfg, ccfg.tables("carriers"), set.string());
+    });
+    return;
+  }
+  checks.guard("carrier.set", [&] { read_carrier_set(cfg, set); });
+}
+
 std::filesystem::path carrier_set_file(const config::Config& cfg, const std::filesystem::path& out_path) {
   const std::filesystem::path set = cfg.string("carrier.set");
   if (!std::filesystem::exists(set)) throw config::InputError({cfg.error("carrier.set", set.string() + ": file not found")});
@@ -269,6 +314,7 @@ std::filesystem::path carrier_set_file(const config::Config& cfg, const std::fil
   copts.quiet = true;
   copts.threads = 1;  // one carrier after another; the impacts are what the threads are for
   if (carriers.run(ccfg, copts) != 0) throw std::runtime_error("building the carrier set " + set.string() + " failed");
+  io::register_byproduct(copts.output);  // a run that fails after this leaves no set behind
   return copts.output;
 }
 

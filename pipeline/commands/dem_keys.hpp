@@ -9,6 +9,7 @@
 #include "pipeline/io/carrier_io.hpp"
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -55,9 +56,17 @@ void read_time_step(const config::Config& c, const std::string& prefix, Def& d, 
 // One line for a summary: "dt 1.234e-09 s (adhesive_stroke bound)".
 std::string time_step_line(double dt, dem::DtBound bound);
 
-// [primary] and [agglomerate].
+class Checks;  // validation.hpp
+
+// [primary] and [agglomerate]. The reader with `checks` collects its problems there; the one
+// without throws them all.
 void add_agglomerate_keys(config::Schema& s);
+dem::AgglomerateDef read_agglomerate_def(const config::Config& c, Checks& checks);
 dem::AgglomerateDef read_agglomerate_def(const config::Config& c);
+// The stored agglomerate of agglomerate.file (nullopt when absent or unreadable: the problem is in
+// `checks`, at agglomerate.file). Where agglomerate.file is written in the config, a build key
+// given as well ([agglomerate], and [primary] when `primary_too`) is a conflict.
+std::optional<dem::Agglomerate> check_agglomerate_file(const config::Config& c, Checks& checks, bool primary_too);
 
 // carrier.set (a stored set or a carriers config) and carrier.names (names or ids; absent or
 // ["all"]: every carrier); `what` says what the carriers are for.
@@ -65,6 +74,9 @@ void add_carrier_set_keys(config::Schema& s, const std::string& what);
 // The carrier set file: carrier.set itself, or for a carriers config the set it builds (the seeded
 // `admix carriers`, no STL/OFF meshes) as <output stem>_carriers.h5 beside the result.
 std::filesystem::path carrier_set_file(const config::Config& cfg, const std::filesystem::path& out_path);
+// carrier.set before any work: the file exists; a stored set holds the named carriers; a carriers
+// config passes that command's validation and builds the named carriers. Problems go to `checks`.
+void check_carrier_set(const config::Config& cfg, Checks& checks);
 // The named carriers of the set, in the order given. A carrier id (its index in the set) stands
 // for its name unless a carrier is called so. Unknown names are config errors at carrier.names
 // (or carrier.set) naming the file and the carriers it has, all reported together.

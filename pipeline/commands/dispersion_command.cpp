@@ -24,6 +24,7 @@
 // n_fines, blend_free_drug_fraction, runs_not_settled, dt_s, impacts_s, wall_s, output.
 #include "pipeline/commands/dem_keys.hpp"
 #include "pipeline/commands/registry.hpp"
+#include "pipeline/commands/validation.hpp"
 
 #include "dem_micro/scenes/dispersion.hpp"
 #include "dem_micro/scenes/dispersion_units.hpp"
@@ -69,7 +70,7 @@ Schema dispersion_schema() {
   s.add(Key{.path = "dispersion.n_drug", .type = Type::Integer, .default_value = std::int64_t{d.n_drug}, .min = 1.0,
             .doc = "drug particles on the carrier"});
   s.add(Key{.path = "dispersion.speeds", .type = Type::RealList, .unit = "m/s", .default_value = d.speeds, .min = 0.0,
-            .min_exclusive = true, .doc = "impact speeds V (normal incidence)"});
+            .min_exclusive = true, .doc = "impact speeds V (normal incidence)", .min_items = 1});
   integer("dispersion.seed", 1, 0.0, "seed of the drug placement");
   real("dispersion.shell_gap", "m", d.shell_gap, 0.0, false,
        "placement shell: smallest gap to the carrier's bounding sphere");
@@ -121,14 +122,14 @@ Schema dispersion_schema() {
   return s;
 }
 
-dem::DispersionDef read_def(const config::Config& c) {
+dem::DispersionDef read_def(const config::Config& c, Checks& checks) {
   dem::DispersionDef d;
   d.carrier = read_species(c, "carrier");
   d.drug = read_species(c, "drug");
   if (c.has("dispersion.gamma_carrier_drug")) d.gamma_carrier_drug = c.real("dispersion.gamma_carrier_drug");
   d.n_drug = static_cast<int>(c.integer("dispersion.n_drug"));
   d.speeds = c.reals("dispersion.speeds");
-  if (d.speeds.empty()) throw config::InputError({c.error("dispersion.speeds", "at least one impact speed is needed")});
+  if (d.speeds.empty()) checks.fail("dispersion.speeds", "at least one impact speed is needed");
   d.seed = static_cast<std::uint64_t>(c.integer("dispersion.seed"));
   d.shell_gap = c.real("dispersion.shell_gap");
   d.shell_thickness = c.real("dispersion.shell_thickness");
@@ -144,20 +145,33 @@ dem::DispersionDef read_def(const config::Config& c) {
   d.polar_bins = static_cast<int>(c.integer("dispersion.polar_bins"));
   d.azimuth_bins = static_cast<int>(c.integer("dispersion.azimuth_bins"));
   d.force_bins = static_cast<int>(c.integer("dispersion.force_bins"));
-  read_time_step(c, "dispersion", d, {d.drug});
+  checks.guard("dispersion.dt", [&] { read_time_step(c, "dispersion", d, {d.drug}); });
   d.wall_material.youngs_modulus = c.real("wall.youngs_modulus");
   d.wall_material.poisson_ratio = c.real("wall.poisson_ratio");
   d.wall_material.restitution = c.real("wall.restitution");
   d.wall_material.sliding_friction = c.real("wall.sliding_friction");
   d.wall_work_of_adhesion = c.real("wall.work_of_adhesion");
   if (!(d.crush_fraction < 0.5))
-    throw config::InputError(
-        {c.error("dispersion.crush_fraction", "must be below 0.5 (the engine's runaway-overlap limit)")});
+    checks.fail("dispersion.crush_fraction", "must be below 0.5 (the engine's runaway-overlap limit)");
   const double gamma_cd = d.gamma_carrier_drug ? *d.gamma_carrier_drug
                                                : std::sqrt(d.carrier.work_of_adhesion * d.drug.work_of_adhesion);
   if (!(gamma_cd > 0.0) && !c.has("dispersion.units_from"))
-    throw config::InputError({c.error(d.gamma_carrier_drug ? "dispersion.gamma_carrier_drug" : "drug.work_of_adhesion",
-                                      "the carrier-drug work of adhesion must be > 0: without it no drug sticks")});
+    checks.fail(d.gamma_carrier_drug ? "dispersion.gamma_carrier_drug" : "drug.work_of_adhesion",
+                "the carrier-drug work of adhesion must be > 0: without it no drug sticks");
+  // A load that cannot fit its placement shell is refused now, not after minutes of placing.
+  if (!c.has("dispersion.units_from") && d.drug.radius > 0.0 && d.n_drug > dem::shell_capacity(d))
+    checks.fail("dispersion.n_drug",
+                fmt::format("{} drug particles do not fit the placement shell of a {:.4g} um carrier: it holds at most "
+                            "about {} (random sequential addition saturates at packing 0.384); lower n_drug or widen "
+                            "dispersion.shell_thickness",
+                            d.n_drug, d.carrier.radius * 1e6, dem::shell_capacity(d)));
+  return d;
+}
+
+dem::DispersionDef read_def(const config::Config& c) {
+  Checks checks(c);
+  dem::DispersionDef d = read_def(c, checks);
+  checks.raise();
   return d;
 }
 
@@ -353,17 +367,21 @@ std::string write_carrier(io::H5Writer& w, const std::string& g, const std::stri
 
 // Keys of a built unit that have no meaning for units cut from a blend: set in the config, they
 // are an input error (the blend's materials would silently replace them).
-void refuse_build_keys(const config::Config& cfg) {
-  std::vector<config::Diagnostic> errors;
+void refuse_build_keys(const config::Config& cfg, Checks& checks) {
   for (const std::string& table : cfg.tables(""))
     if (table == "carrier" || table == "drug")
-      errors.push_back(cfg.error(table, "with dispersion.units_from the " + table +
-                                            " and its material come from the mixer result; remove [" + table + "]"));
+      checks.fail(table, "with dispersion.units_from the " + table +
+                             " and its material come from the mixer result; remove [" + table + "]");
   for (const char* key : {"dispersion.n_drug", "dispersion.gamma_carrier_drug", "dispersion.shell_gap",
                           "dispersion.shell_thickness", "dispersion.pull_fraction", "dispersion.build_max_steps"})
-    if (const config::Location l = cfg.where(key); l.line > 0 || l.file.rfind("--set", 0) == 0)
-      errors.push_back(cfg.error(key, "builds a unit: not used with dispersion.units_from (the units are the blend's)"));
-  if (!errors.empty()) throw config::InputError(errors);
+    if (cfg.given(key))
+      checks.fail(key, "builds a unit: not used with dispersion.units_from (the units are the blend's)");
+}
+
+void refuse_build_keys(const config::Config& cfg) {
+  Checks checks(cfg);
+  refuse_build_keys(cfg, checks);
+  checks.raise();
 }
 
 void write_units(io::H5Writer& w, const dem::UnitDispersionResult& r, const dem::UnitDispersionDef& def) {
@@ -713,6 +731,48 @@ int run_dispersion_command(const config::Config& cfg, const CommonOptions& opts)
   return 0;
 }
 
+// Everything the run checks before its work, collected: the keys, the mixer result of
+// units_from (readable, a blend with drug) or the built unit (the scene's own checks, the shell's
+// capacity), and the carrier set with each stored body.
+std::vector<config::Diagnostic> validate_dispersion_config(const config::Config& cfg) {
+  Checks checks(cfg);
+  const dem::DispersionDef def = read_def(cfg, checks);
+  if (cfg.has("dispersion.units_from")) {
+    refuse_build_keys(cfg, checks);
+    const std::string source = cfg.string("dispersion.units_from");
+    checks.guard("dispersion.units_from", [&] {
+      const io::MixBlend mix = io::read_mix_blend(source, static_cast<int>(cfg.integer("dispersion.units_frame")));
+      dem::UnitDispersionDef u;
+      u.impact = def;
+      u.n_units = static_cast<int>(cfg.integer("dispersion.n_units"));
+      u.bootstrap_samples = static_cast<int>(cfg.integer("dispersion.bootstrap_samples"));
+      u.confidence = cfg.real("dispersion.confidence");
+      dem::validate_unit_dispersion(u, mix.blend.materials);
+      const dem::UnitExtraction units = dem::extract_units(mix.blend);
+      std::vector<int> drawn;
+      if (!checks.guard("dispersion.n_units", [&] { drawn = dem::draw_units(units.units, u.n_units, def.seed); })) return;
+      if (drawn.empty())
+        throw std::invalid_argument(source + ": no carrier of the blend carries drug at frame " + std::to_string(mix.frame));
+    });
+    return checks.diagnostics();
+  }
+  if (checks.ok()) checks.guard("dispersion", [&] { dem::validate_dispersion(def); });
+  if (cfg.in_file("carrier.set"))
+    for (const char* key : {"carrier.radius", "carrier.name"})
+      if (cfg.given(key))
+        checks.fail(key, "conflicts with carrier.set: the set's carriers have their own sizes and names; remove one of them");
+  check_carrier_set(cfg, checks);
+  if (checks.ok() && cfg.has("carrier.set") && std::filesystem::path(cfg.string("carrier.set")).extension() != ".toml")
+    checks.guard("carrier.set", [&] {
+      for (const auto& b : read_carriers(cfg, cfg.string("carrier.set"))) {
+        dem::DispersionDef d = def;
+        d.body = b;
+        dem::validate_dispersion(d);
+      }
+    });
+  return checks.diagnostics();
+}
+
 }  // namespace
 
 Command make_dispersion_command() {
@@ -721,6 +781,7 @@ Command make_dispersion_command() {
   c.help = "wall-collision dispersion test: build an adhesive unit per carrier and shoot it at a wall at a list of speeds";
   c.schema = dispersion_schema;
   c.run = run_dispersion_command;
+  c.validate = validate_dispersion_config;
   return c;
 }
 

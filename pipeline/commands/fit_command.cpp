@@ -9,6 +9,8 @@
 // JSON: n_groups, family, capture_mean, capture_ci_low, capture_ci_high (arrays, one entry per
 // group in the stored order), gof_p_min (smallest GoF p-value of the chosen fits), output.
 #include "pipeline/commands/registry.hpp"
+#include "pipeline/commands/progress.hpp"
+#include "pipeline/commands/validation.hpp"
 
 #include "kernels_fit/fit.hpp"
 #include "pipeline/io/h5.hpp"
@@ -26,6 +28,7 @@
 #include <fstream>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <tuple>
 
 namespace admix::pipeline {
@@ -52,7 +55,7 @@ Schema fit_schema() {
   s.add(Key{.path = "families", .type = Type::StringList,
             .default_value = std::vector<std::string>{"beta", "beta_binomial", "zero_one_inflated_beta"},
             .choices = {"beta", "beta_binomial", "zero_one_inflated_beta"},
-            .doc = "candidate families, compared by AIC"});
+            .doc = "candidate families, compared by AIC", .min_items = 1});
   s.add(Key{.path = "min_impacts", .type = Type::Integer, .default_value = std::int64_t{5}, .min = 2.0,
             .doc = "fewest impacts a carrier-speed group may have"});
   s.add(Key{.path = "speed_variable", .type = Type::String, .default_value = std::string("auto"),
@@ -195,6 +198,21 @@ std::string resolve_input(const std::string& f, const config::Config& cfg) {
   return f;
 }
 
+// Everything the run checks before it fits, collected: the options, and the impact tables the
+// config names (each readable and an impact table) with the exclusions against them.
+std::vector<config::Diagnostic> validate_fit_config(const config::Config& cfg) {
+  Checks checks(cfg);
+  fit::FitOptions options;
+  const bool read = checks.guard("families", [&] { options = read_options(cfg, CommonOptions{}); });
+  std::vector<fit::ImpactTable> tables;
+  bool all = true;
+  if (cfg.has("inputs"))
+    for (const auto& f : cfg.strings("inputs"))
+      all = checks.guard("inputs", [&] { tables.push_back(read_table(resolve_input(f, cfg))); }) && all;
+  if (read && all && !tables.empty()) checks.guard("exclude_speeds", [&] { check_exclusions(cfg, options, tables); });
+  return checks.diagnostics();
+}
+
 int run_fit(const FitArgs& args, const CommonOptions& opts) {
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::string> h5;
@@ -210,8 +228,10 @@ int run_fit(const FitArgs& args, const CommonOptions& opts) {
     }
   }
   const config::Schema schema = fit_schema();
-  const config::Config cfg = toml.empty() ? config::parse_config(schema, "", "(defaults)", opts.overrides)
-                                          : config::load_config(schema, toml, opts.overrides);
+  Command self;
+  self.validate = validate_fit_config;
+  const config::Config cfg = toml.empty() ? validated(self, config::parse_config_collect(schema, "", "(defaults)", opts.overrides))
+                                          : load_validated(self, schema, toml, opts.overrides);
   // The config's tables are the default; tables on the command line replace them.
   if (cfg.has("inputs") && h5.empty()) {
     for (const auto& f : cfg.strings("inputs")) h5.push_back(resolve_input(f, cfg));
@@ -228,7 +248,13 @@ int run_fit(const FitArgs& args, const CommonOptions& opts) {
       unique.push_back(f);
   }
   h5 = unique;
-  const fit::FitOptions options = read_options(cfg, opts);
+  fit::FitOptions options = read_options(cfg, opts);
+  // Progress over the groups' comparisons and fits (the bootstraps take the time).
+  std::optional<Progress> progress;
+  options.on_step = [&](int done, int steps) {
+    if (!progress) progress.emplace("fit", steps, opts.quiet);
+    progress->update(done);
+  };
 
   records::KernelSet set;
   std::vector<io::GroupSamples> samples;
@@ -241,9 +267,10 @@ int run_fit(const FitArgs& args, const CommonOptions& opts) {
       std::vector<fit::ImpactTable> tables;
       for (const auto& f : h5) tables.push_back(read_table(f));
       check_exclusions(cfg, options, tables);
+      out = output_path(opts, cfg.string("output.file"));
+      check_output_file(out);  // before the fit
       set = fit::fit_kernels(tables, options);
       samples = samples_of(set, tables);
-      out = output_path(opts, cfg.string("output.file"));
     } else {
       if (h5.size() != 1) throw std::invalid_argument("--add NEW.h5 takes exactly one kernel file: admix fit --add NEW.h5 KERNELS.h5");
       const std::string kernels = h5.front();
@@ -281,11 +308,13 @@ int run_fit(const FitArgs& args, const CommonOptions& opts) {
         }
       }
       out = opts.output.empty() ? std::filesystem::path(kernels) : opts.output;
+      check_output_file(out);
     }
   } catch (const fit::FitError& e) {
     throw std::invalid_argument(e.what());
   }
 
+  if (progress) progress->finish();
   io::H5Writer w(out);
   for (const auto& [k, s] : others) io::write_kernel_set(w, k, &s);
   io::write_kernel_set(w, set, &samples);
@@ -350,6 +379,7 @@ Command make_fit_command() {
   };
   c.run_without_config = [args](const CommonOptions& opts) { return run_fit(*args, opts); };
   c.optional_schema = fit_schema;
+  c.validate = validate_fit_config;
   return c;
 }
 

@@ -18,6 +18,7 @@
 // carrier_sub_spheres their sphere counts.
 #include "pipeline/commands/dem_keys.hpp"
 #include "pipeline/commands/registry.hpp"
+#include "pipeline/commands/validation.hpp"
 
 #include "dem_micro/scenes/impact.hpp"
 #include "pipeline/commands/progress.hpp"
@@ -53,14 +54,15 @@ Schema impact_schema() {
   add_carrier_set_keys(s, "impact targets");
   const dem::ImpactDef d;
   s.add(Key{.path = "impact.speeds", .type = Type::RealList, .unit = "m/s", .default_value = std::vector<double>{1.0},
-            .min = 0.0, .min_exclusive = true, .doc = "impact speeds V"});
+            .min = 0.0, .min_exclusive = true, .doc = "impact speeds V", .min_items = 1});
   s.add(Key{.path = "impact.n_directions", .type = Type::Integer, .default_value = std::int64_t{d.n_directions},
             .min = 1.0, .doc = "directions per speed, uniform on the sphere (seeded)"});
   s.add(Key{.path = "impact.direction", .type = Type::RealList, .optional = true,
             .doc = "fixed velocity direction [x, y, z] for every impact (benchmarks); absent: seeded uniform"});
   s.add(Key{.path = "impact.directions", .type = Type::RealList, .optional = true,
             .doc = "listed velocity directions [x1, y1, z1, x2, ...] (carrier frame): impact k of a speed moves along "
-                   "the k-th; n_directions takes the first that many; absent: seeded uniform"});
+                   "the k-th; n_directions takes the first that many; absent: seeded uniform",
+            .min_items = 3, .item_group = 3});
   s.add(Key{.path = "impact.seed", .type = Type::Integer, .default_value = std::int64_t{1}, .min = 0.0,
             .doc = "master seed: direction k uses seed f(master, k)"});
   s.add(Key{.path = "impact.gap", .type = Type::Real, .unit = "m", .default_value = d.gap, .min = 0.0,
@@ -93,36 +95,43 @@ Schema impact_schema() {
   return s;
 }
 
-dem::ImpactDef read_impact_def(const config::Config& c) {
+dem::ImpactDef read_impact_def(const config::Config& c, Checks& checks) {
   dem::ImpactDef d;
   d.target = read_species(c, "carrier");
   d.carrier_name = c.string("carrier.name");
   if (c.has("impact.gamma_carrier_drug")) d.gamma_carrier_drug = c.real("impact.gamma_carrier_drug");
   d.speeds = c.reals("impact.speeds");
-  if (d.speeds.empty()) throw config::InputError({c.error("impact.speeds", "at least one impact speed is needed")});
+  if (d.speeds.empty()) checks.fail("impact.speeds", "at least one impact speed is needed");
   d.n_directions = static_cast<int>(c.integer("impact.n_directions"));
   d.master_seed = static_cast<std::uint64_t>(c.integer("impact.seed"));
   if (c.has("impact.directions")) {
     const auto& v = c.reals("impact.directions");
     if (v.empty() || v.size() % 3 != 0)
-      throw config::InputError({c.error("impact.directions", "needs x, y, z for each direction (a multiple of 3 numbers)")});
-    for (std::size_t k = 0; k < v.size(); k += 3) d.directions.emplace_back(v[k], v[k + 1], v[k + 2]);
+      checks.fail("impact.directions", "needs x, y, z for each direction (a multiple of 3 numbers)");
+    for (std::size_t k = 0; k + 2 < v.size(); k += 3) {
+      d.directions.emplace_back(v[k], v[k + 1], v[k + 2]);
+      if (!(d.directions.back().norm() > 0.0))
+        checks.fail("impact.directions", fmt::format("direction {} is zero: every direction needs a length", k / 3 + 1));
+    }
     if (static_cast<std::size_t>(d.n_directions) > d.directions.size())
-      throw config::InputError({c.error("impact.n_directions", "exceeds the " + std::to_string(d.directions.size()) +
-                                                                   " directions listed in impact.directions")});
+      checks.fail("impact.n_directions",
+                  "exceeds the " + std::to_string(d.directions.size()) + " directions listed in impact.directions");
   }
   if (c.has("impact.direction")) {
     const auto& v = c.reals("impact.direction");
     if (v.size() != 3 || !(Eigen::Vector3d(v[0], v[1], v[2]).norm() > 0.0))
-      throw config::InputError({c.error("impact.direction", "needs three numbers, not all zero")});
-    d.fixed_direction = Eigen::Vector3d(v[0], v[1], v[2]);
+      checks.fail("impact.direction", "needs three numbers, not all zero");
+    else
+      d.fixed_direction = Eigen::Vector3d(v[0], v[1], v[2]);
+    if (c.has("impact.directions"))
+      checks.fail("impact.direction", "conflicts with impact.directions: give one fixed direction or a list, not both");
   }
   d.gap = c.real("impact.gap");
   // The carrier, and the primary when it is built from this config (a stored agglomerate's
   // primary is checked once the file is read, before the carriers are built).
   std::vector<dem::Species> species{d.target};
   if (!c.has("agglomerate.file")) species.push_back(read_species(c, "primary"));
-  read_time_step(c, "impact", d, species);
+  checks.guard("impact.dt", [&] { read_time_step(c, "impact", d, species); });
   d.fixed_steps = c.integer("impact.fixed_steps");
   d.check_interval = c.integer("impact.check_interval");
   d.stable_checks = static_cast<int>(c.integer("impact.stable_checks"));
@@ -133,6 +142,35 @@ dem::ImpactDef read_impact_def(const config::Config& c) {
   d.snapshot_interval = c.integer("snapshots.interval");
   d.snapshot_impacts = static_cast<int>(c.integer("snapshots.impacts"));
   return d;
+}
+
+dem::ImpactDef read_impact_def(const config::Config& c) {
+  Checks checks(c);
+  dem::ImpactDef d = read_impact_def(c, checks);
+  checks.raise();
+  return d;
+}
+
+// Everything the run checks before its work, collected: the impact keys, the agglomerate (the
+// stored file: readable, an admix agglomerate, steady, its primary bounding a given dt; or the
+// build keys), the carrier set and a carrier name that a set would ignore.
+std::vector<config::Diagnostic> validate_impact_config(const config::Config& cfg) {
+  Checks checks(cfg);
+  const dem::ImpactDef def = read_impact_def(cfg, checks);
+  if (cfg.has("agglomerate.file")) {
+    if (const auto agg = check_agglomerate_file(cfg, checks, true)) {
+      checks.guard("agglomerate.file", [&] { dem::validate_agglomerate(*agg, def.max_initial_overlap_fraction); });
+      checks.guard("impact.dt", [&] { check_time_step(cfg, "impact", def.dt, {def.target, agg->primary}); });
+    }
+  } else {
+    read_agglomerate_def(cfg, checks);
+  }
+  if (cfg.in_file("carrier.set"))
+    for (const char* key : {"carrier.radius", "carrier.name"})
+      if (cfg.given(key))
+        checks.fail(key, "conflicts with carrier.set: the set's carriers have their own sizes and names; remove one of them");
+  check_carrier_set(cfg, checks);
+  return checks.diagnostics();
 }
 
 double mean_of(const std::vector<dem::ImpactOutcome>& v, double records::ImpactRecord::*field) {
@@ -452,6 +490,7 @@ Command make_impact_command() {
   c.help = "agglomerate impacts on a frozen sphere or multisphere carriers from seeded directions at a list of speeds";
   c.schema = impact_schema;
   c.run = run_impact_command;
+  c.validate = validate_impact_config;
   return c;
 }
 

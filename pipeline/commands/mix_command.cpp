@@ -13,6 +13,7 @@
 // never interrupted.
 #include "pipeline/commands/dem_keys.hpp"
 #include "pipeline/commands/registry.hpp"
+#include "pipeline/commands/validation.hpp"
 
 #include "dem_micro/scenes/mixer.hpp"
 #include "pipeline/commands/progress.hpp"
@@ -136,7 +137,7 @@ Eigen::Vector3d vec3_of(const config::Config& c, const std::string& key, std::ve
   return {v[0], v[1], v[2]};
 }
 
-dem::MixerDef read_def(const config::Config& c) {
+dem::MixerDef read_def(const config::Config& c, Checks& checks) {
   std::vector<config::Diagnostic> errors;
   dem::MixerDef d;
   d.kind = c.string("mixer.kind") == "couette" ? dem::MixerKind::Couette : dem::MixerKind::Vibrating;
@@ -161,7 +162,7 @@ dem::MixerDef read_def(const config::Config& c) {
   for (std::int64_t v : c.integers("mixer.cluster_size_bins")) d.cluster_size_edges.push_back(static_cast<int>(v));
   if (d.cluster_size_edges.size() < 2 || !std::is_sorted(d.cluster_size_edges.begin(), d.cluster_size_edges.end()))
     errors.push_back(c.error("mixer.cluster_size_bins", "needs at least two ascending edges"));
-  read_time_step(c, "mixer", d, {});  // the species bound a given dt below, once read
+  checks.guard("mixer.dt", [&] { read_time_step(c, "mixer", d, {}); });  // the species bound a given dt below, once read
   d.couette.inner_radius = c.real("couette.inner_radius");
   d.couette.outer_radius = c.real("couette.outer_radius");
   d.couette.height = c.real("couette.height");
@@ -194,7 +195,7 @@ dem::MixerDef read_def(const config::Config& c) {
     if (!c.has("carrier.set")) held.push_back(d.carrier);
     if (!d.carrier_only && (d.n_agglomerates > 0 || d.n_free_drug > 0)) held.push_back(d.drug);
     if (d.n_fines > 0) held.push_back(d.fines);
-    check_time_step(c, "mixer", d.dt, held);
+    checks.guard("mixer.dt", [&] { check_time_step(c, "mixer", d.dt, held); });
   }
   if (c.has("work_of_adhesion.drug_carrier")) d.gamma_drug_carrier = c.real("work_of_adhesion.drug_carrier");
   if (c.has("work_of_adhesion.fines_carrier")) d.gamma_fines_carrier = c.real("work_of_adhesion.fines_carrier");
@@ -205,8 +206,29 @@ dem::MixerDef read_def(const config::Config& c) {
   d.wall_material.sliding_friction = c.real("wall.sliding_friction");
   d.wall_material.rolling_friction = c.real("wall.rolling_friction");
   d.wall_work_of_adhesion = c.real("wall.work_of_adhesion");
-  if (!errors.empty()) throw config::InputError(errors);
+  checks.add(errors);
   return d;
+}
+
+dem::MixerDef read_def(const config::Config& c) {
+  Checks checks(c);
+  dem::MixerDef d = read_def(c, checks);
+  checks.raise();
+  return d;
+}
+
+// Everything the run checks before its work, collected: the mixer keys, the carrier set, and the
+// agglomerates of the load (agglomerate.file: readable, an admix agglomerate, no build key beside
+// it; else the build keys).
+std::vector<config::Diagnostic> validate_mix_config(const config::Config& cfg) {
+  Checks checks(cfg);
+  const dem::MixerDef def = read_def(cfg, checks);
+  check_carrier_set(cfg, checks);
+  if (def.n_agglomerates > 0) {
+    if (cfg.has("agglomerate.file")) check_agglomerate_file(cfg, checks, true);
+    else read_agglomerate_def(cfg, checks);
+  }
+  return checks.diagnostics();
 }
 
 // Checkpoint files: a header line, the hash of the resolved config (checkpoint keys left out, so a
@@ -569,6 +591,7 @@ Command make_mix_command() {
            "statistics for the population balance";
   c.schema = mix_schema;
   c.run = run_mix_command;
+  c.validate = validate_mix_config;
   c.resumable = true;
   return c;
 }

@@ -34,7 +34,7 @@ double value(const pbm::Sample& s, const std::string& q) {
 }  // namespace
 
 KernelBand kernel_band(const pbm::Problem& problem, const pbm::SolverOptions& options, int draws, std::uint64_t seed,
-                       double confidence) {
+                       double confidence, const std::function<void(int)>& on_draw) {
   const auto t0 = std::chrono::steady_clock::now();
   KernelBand band;
   band.draws = draws;
@@ -43,6 +43,7 @@ KernelBand kernel_band(const pbm::Problem& problem, const pbm::SolverOptions& op
   // values[q][t][d]: quantity q at output time t in solved draw d.
   std::map<std::string, std::vector<std::vector<double>>> values;
   for (int d = 0; d < draws; ++d) {
+    if (on_draw && d > 0) on_draw(d);
     pbm::Problem p = problem;
     fit::DrawReport rep;
     p.kernels.set = fit::draw_kernel_set(problem.kernels.set, seed, d, &rep);

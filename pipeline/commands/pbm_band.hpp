@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <map>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -34,7 +35,8 @@ const std::vector<std::string>& kernel_band_quantities();
 // (Hyndman and Fan 1996, definition 7). `sorted` must not be empty.
 double percentile(const std::vector<double>& sorted, double p);
 
+// `on_draw` (optional) is called with the number of draws solved so far, for progress.
 KernelBand kernel_band(const pbm::Problem& problem, const pbm::SolverOptions& options, int draws, std::uint64_t seed,
-                       double confidence);
+                       double confidence, const std::function<void(int)>& on_draw = {});
 
 }  // namespace admix::pipeline

@@ -10,6 +10,8 @@
 // check exits with code 1. Rates are frequencies (Hz) and times seconds; the model runs in
 // reference times tau = f_ref t.
 #include "pipeline/commands/registry.hpp"
+#include "pipeline/commands/progress.hpp"
+#include "pipeline/commands/validation.hpp"
 
 #include "pipeline/commands/pbm_band.hpp"
 
@@ -58,7 +60,8 @@ Schema pbm_schema() {
   s.add(Key{.path = "output.file", .type = Type::String, .default_value = std::string("pbm.h5"), .doc = "result file (HDF5)"});
   s.add(Key{.path = "output.case", .type = Type::String, .default_value = std::string("case"),
             .doc = "results go to /pbm/<case>"});
-  s.add(Key{.path = "output.times", .type = Type::RealList, .unit = "s", .doc = "output times (ascending, > 0)"});
+  s.add(Key{.path = "output.times", .type = Type::RealList, .unit = "s", .min = 0.0, .min_exclusive = true,
+            .doc = "output times (ascending, > 0)", .min_items = 1, .increasing = true});
   s.add(real("reference_frequency", "Hz", 1.0, 0.0, "reference collision frequency f_ref: model time tau = f_ref t"));
   // Population.
   s.add(real("population.n_carriers", "", 1e9, 2.0, "number of carriers N_c (M, finite-N_c corrections, KMC size)"));
@@ -313,8 +316,8 @@ pbm::Problem read_problem(const config::Config& c, KernelSource& source) {
 }
 
 // A library InputError located at its config key where the item is one ("rates.impact").
-[[noreturn]] void rethrow_located(const config::Config& c, const pbm::InputError& e, const KernelSource& source,
-                                  const pbm::Problem& problem) {
+config::Diagnostic located(const config::Config& c, const pbm::InputError& e, const KernelSource& source,
+                           const pbm::Problem& problem) {
   std::string key = e.item();
   std::string message = e.what();
   if (message.rfind(e.item() + ": ", 0) == 0) message = message.substr(e.item().size() + 2);
@@ -329,7 +332,7 @@ pbm::Problem read_problem(const config::Config& c, KernelSource& source) {
     }
     std::string rest = key.substr(close + 1);
     if (!rest.empty() && rest.front() == '.') rest = rest.substr(1);
-    throw config::InputError(config::Diagnostic{source.file, 0, 0, what + (rest.empty() ? "" : " " + rest), message});
+    return config::Diagnostic{source.file, 0, 0, what + (rest.empty() ? "" : " " + rest), message};
   }
   // The library's grid items are the config's [grid.*] tables.
   for (const auto& [lib, cfg_name] : {std::pair<std::string, std::string>{"cluster_grid", "grid.clusters"},
@@ -339,8 +342,44 @@ pbm::Problem read_problem(const config::Config& c, KernelSource& source) {
     const std::size_t j = key.find(']', i);
     key = key.substr(0, i) + "." + key.substr(i + 1, j - i - 1) + key.substr(j + 1);
   }
-  if (c.has(key)) throw config::InputError(c.error(key, message));
-  throw config::InputError(config::Diagnostic{c.source_path(), 0, 0, key, message});
+  // A key or table of the config: where it is written (a defaulted key at its table).
+  return c.error(key, message);
+}
+
+[[noreturn]] void rethrow_located(const config::Config& c, const pbm::InputError& e, const KernelSource& source,
+                                  const pbm::Problem& problem) {
+  throw config::InputError(located(c, e, source, problem));
+}
+
+// Everything the run checks before it solves, collected: the check and band keys, the kernels
+// (kernels.file readable, a kernel file, not beside kernels.groups), the collision statistics,
+// and every problem the population balance refuses (pbm::problems), each at its key.
+std::vector<config::Diagnostic> validate_pbm_config(const config::Config& cfg) {
+  Checks checks(cfg);
+  const auto& quantities = cfg.strings("check.quantities");
+  const auto& expected = cfg.reals("check.expected");
+  if (quantities.size() != expected.size())
+    checks.fail("check.expected", fmt::format("{} expected values for {} quantities", expected.size(), quantities.size()));
+  const std::int64_t draws = cfg.integer("uncertainty.draws");
+  if (draws == 1) checks.fail("uncertainty.draws", "a band needs at least 2 draws (0: none)");
+  if (draws > 0 && !cfg.has("kernels.file"))
+    checks.fail("uncertainty.draws", "parametric kernels (kernels.groups) carry no fitted uncertainty to draw from; give "
+                                     "kernels.file");
+  if (cfg.in_file("kernels.file") && cfg.in_file("kernels.groups"))
+    checks.fail("kernels.groups", "conflicts with kernels.file, which gives the kernels: remove one of them");
+  pbm::Problem problem;
+  KernelSource source;
+  try {
+    problem = read_problem(cfg, source);
+    for (const pbm::InputError& e : pbm::problems(problem)) checks.add({located(cfg, e, source, problem)});
+  } catch (const pbm::InputError& e) {
+    checks.add({located(cfg, e, source, problem)});
+  } catch (const config::InputError& e) {
+    checks.add(e.diagnostics());
+  } catch (const std::exception& e) {  // a kernel or statistics file that cannot be read
+    checks.fail(cfg.has("kernels.file") ? "kernels.file" : "collision_stats.file", e.what());
+  }
+  return checks.diagnostics();
 }
 
 double final_value(const std::string& q, const pbm::MeanFieldResult& r, double unit) {
@@ -392,16 +431,30 @@ int run_pbm(const config::Config& cfg, const CommonOptions& opts, int kmc_overri
   KernelSource source;
   try {
     problem = read_problem(cfg, source);
-    result = pbm::solve_mean_field(problem, so);
-    if (draws > 0)
+    // Progress of each part that can take long: the output times of the mean field, the draws of
+    // the band, the KMC replicates.
+    {
+      Progress progress("pbm", static_cast<std::int64_t>(problem.output_times.size()), opts.quiet);
+      so.on_output = [&](std::size_t done) { progress.update(static_cast<std::int64_t>(done)); };
+      result = pbm::solve_mean_field(problem, so);
+      so.on_output = nullptr;
+      progress.finish();
+    }
+    if (draws > 0) {
+      Progress progress("pbm band", draws, opts.quiet);
       band = kernel_band(problem, so, draws, static_cast<std::uint64_t>(cfg.integer("uncertainty.seed")),
-                         cfg.real("uncertainty.confidence"));
+                         cfg.real("uncertainty.confidence"), [&](int done) { progress.update(done); });
+      progress.finish();
+    }
     if (replicates > 0) {
       pbm::KmcOptions ko;
       ko.replicates = replicates;
       ko.seed = static_cast<std::uint64_t>(cfg.integer("kmc.seed"));
       ko.n_carriers = static_cast<int>(cfg.integer("kmc.n_carriers"));
+      Progress progress("kmc", replicates, opts.quiet);
+      ko.on_replicate = [&](int done) { progress.update(done); };
       kmc = pbm::run_kmc(problem, ko);
+      progress.finish();
     }
   } catch (const pbm::InputError& e) {
     rethrow_located(cfg, e, source, problem);
@@ -508,6 +561,7 @@ Command make_pbm_command() {
   auto kmc = std::make_shared<int>(-1);  // --kmc N; -1: use kmc.replicates
   c.schema = pbm_schema;
   c.run = [kmc](const config::Config& cfg, const CommonOptions& opts) { return run_pbm(cfg, opts, *kmc); };
+  c.validate = validate_pbm_config;
   c.extra_options = [kmc](CLI::App& app) {
     app.add_option("--kmc", *kmc, "also run N kinetic Monte Carlo replicates (overrides kmc.replicates)")
         ->check(CLI::NonNegativeNumber);

@@ -17,6 +17,7 @@
 // --from STAGE reruns that stage and those after it; --only STAGE runs that one (its inputs must
 // exist).
 #include "pipeline/commands/registry.hpp"
+#include "pipeline/commands/validation.hpp"
 
 #include "pipeline/config/config.hpp"
 #include "pipeline/io/h5.hpp"
@@ -123,6 +124,29 @@ struct StageRun {
   double wall_s = 0.0;
 };
 
+// Every stage config exists, and those that need no earlier result (carriers, agglomerate,
+// impact, the mixers) pass their own command's validation with their overrides: a bad key or
+// value, e.g. a time step at or above the Rayleigh time by its fraction, stops the pipeline before
+// any stage runs, as it stops the subcommand alone. (The links to earlier results are optional
+// keys, checked when the stage runs.)
+std::vector<config::Diagnostic> validate_pipeline_config(const config::Config& cfg) {
+  Checks checks(cfg);
+  for (const StageKind& k : kStages) {
+    const std::string key = std::string(k.name) + ".config";
+    if (!cfg.has(key)) continue;
+    const fs::path file = cfg.string(key);
+    if (!fs::is_regular_file(file)) {
+      checks.fail(key, file.string() + ": no such config file");
+      continue;
+    }
+    const std::string command = k.command;
+    if (!(command == "carriers" || command == "agglomerate" || command == "impact" || command == "mix")) continue;
+    const Command* cmd = find_command(k.command);
+    checks.guard(key, [&] { load_validated(*cmd, cmd->schema(), file, cfg.strings(std::string(k.name) + ".set")); });
+  }
+  return checks.diagnostics();
+}
+
 int run_pipeline_command(const config::Config& cfg, const CommonOptions& opts) {
   const auto t0 = std::chrono::steady_clock::now();
   const fs::path dir = opts.output.empty() ? fs::path(cfg.string("pipeline.directory")) : opts.output;
@@ -144,19 +168,7 @@ int run_pipeline_command(const config::Config& cfg, const CommonOptions& opts) {
                                           fmt::format("'{}' is not a stage of this pipeline (it has: {})", flag, names)});
     }
   }
-  // The DEM stages' configs load now, with their own overrides (the links to earlier results are
-  // optional keys): a bad key or value, e.g. a time step at or above the Rayleigh time by its
-  // fraction, stops the pipeline before any stage runs, as it stops the subcommand alone.
-  for (const StageKind& k : kStages) {
-    const std::string command = k.command;
-    if (!active(k.name) || !(command == "agglomerate" || command == "impact" || command == "mix")) continue;
-    try {
-      config::load_config(find_command(k.command)->schema(), cfg.string(std::string(k.name) + ".config"),
-                          cfg.strings(std::string(k.name) + ".set"));
-    } catch (const config::InputError& e) {
-      errors.insert(errors.end(), e.diagnostics().begin(), e.diagnostics().end());
-    }
-  }
+  // The stage configs were validated with the pipeline's own (validate_pipeline_config).
   if (!errors.empty()) throw config::InputError(errors);
 
   fs::create_directories(dir);
@@ -214,7 +226,7 @@ int run_pipeline_command(const config::Config& cfg, const CommonOptions& opts) {
       if (name == "mix") these.push_back("mixer.seed=" + std::to_string(rep + 1));
       // The resolved config after linking decides the hash (and so whether the stage reruns).
       const config::Schema schema = cmd->schema ? cmd->schema() : cmd->optional_schema();
-      const config::Config stage_cfg = config::load_config(schema, stage_config, these);
+      const config::Config stage_cfg = load_validated(*cmd, schema, stage_config, these);
       std::uint64_t h = fnv1a(stage_cfg.resolved_toml(), fnv1a(name));
       stage_hash = fnv1a(fmt::format("{:016x}", h), stage_hash);
       const fs::path out = dir / fmt::format("{}_{:016x}.h5", name, h);
@@ -303,6 +315,7 @@ Command make_pipeline_command() {
            "cached stages";
   c.schema = pipeline_schema;
   c.run = run_pipeline_command;
+  c.validate = validate_pipeline_config;
   return c;
 }
 

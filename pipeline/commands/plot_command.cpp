@@ -15,6 +15,7 @@
 // one) leaves nothing behind, not even an empty folder. Its one-line message names the file.
 // JSON: n_plots, output (the folder), files (the PNG names, comma-separated).
 #include "pipeline/commands/registry.hpp"
+#include "pipeline/io/h5.hpp"
 #include "pipeline/io/staged_folder.hpp"
 #include "pipeline/plots/run_script.hpp"
 
@@ -95,6 +96,7 @@ int run_plot(const PlotArgs& args, const CommonOptions& opts) {
     if (!fs::is_regular_file(f)) throw std::invalid_argument(fmt::format("{}: not a file", f));
     if (!has_hdf5_signature(f))
       throw std::invalid_argument(fmt::format("{}: not an HDF5 file (admix results are HDF5)", f));
+    const io::H5Reader opened(f);  // a truncated or damaged file is refused here, before Python starts
   }
   const fs::path script = fs::path(ADMIX_SOURCE_DIR) / "pipeline" / "plots" / "admix_plot.py";
   if (!fs::exists(script)) throw std::runtime_error(fmt::format("plot script {} is missing", script.string()));

@@ -4,6 +4,7 @@
 // `job`, and the mapping of errors to exit codes.
 #include "pipeline/commands/registry.hpp"
 
+#include "pipeline/commands/validation.hpp"
 #include "pipeline/config/config.hpp"
 #include "pipeline/io/provenance.hpp"
 #include "pipeline/io/temp_files.hpp"
@@ -20,6 +21,7 @@
 #include <exception>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 namespace admix::pipeline {
 
@@ -46,6 +48,37 @@ const Command* find_command(const std::string& name) {
   for (const auto& c : commands)
     if (c.name == name) return &c;
   return nullptr;
+}
+
+const Command* command_for_job(const std::filesystem::path& config_file) {
+  int job_line = 0;
+  const std::string job = config::read_job(config_file, &job_line);
+  const Command* cmd = nullptr;
+  std::string jobs;
+  for (const auto& c : all_commands()) {
+    if (!c.schema && !c.optional_schema) continue;
+    if (c.name == job) cmd = find_command(c.name);
+    jobs += (jobs.empty() ? "" : ", ") + c.name;
+  }
+  if (!cmd)
+    throw config::InputError(config::Diagnostic{config_file.string(), job_line, 1, "job",
+                                                fmt::format("no subcommand runs job '{}' (jobs: {})", job, jobs)});
+  return cmd;
+}
+
+// The result file must be writable before any work is done: a folder in its place, a missing
+// parent folder or one without write permission is bad input (exit 2, nothing written), not a
+// failure after the whole run.
+void check_output_file(const std::filesystem::path& out) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_directory(out, ec))
+    throw std::invalid_argument(fmt::format("output {}: is a folder (-o and output.file name the result file)", out.string()));
+  const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
+  if (!fs::is_directory(parent, ec))
+    throw std::invalid_argument(fmt::format("output {}: no such folder {}", out.string(), parent.string()));
+  if (::access(parent.c_str(), W_OK | X_OK) != 0)
+    throw std::invalid_argument(fmt::format("output {}: folder {} is not writable", out.string(), parent.string()));
 }
 
 namespace {
@@ -81,24 +114,39 @@ int report_input_error(const config::InputError& e) {
   return 2;
 }
 
-// The result file must be writable before any work is done: a folder in its place, a missing
-// parent folder or one without write permission is bad input (exit 2, nothing written), not a
-// failure after the whole run.
-void check_output_file(const std::filesystem::path& out) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (fs::is_directory(out, ec))
-    throw std::invalid_argument(fmt::format("output {}: is a folder (-o and output.file name the result file)", out.string()));
-  const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
-  if (!fs::is_directory(parent, ec))
-    throw std::invalid_argument(fmt::format("output {}: no such folder {}", out.string(), parent.string()));
-  if (::access(parent.c_str(), W_OK | X_OK) != 0)
-    throw std::invalid_argument(fmt::format("output {}: folder {} is not writable", out.string(), parent.string()));
+int run_without_config(const Command& cmd, const CommonOptions& opts) {
+  if (opts.threads > 0) omp_set_num_threads(opts.threads);
+  return cmd.run_without_config(opts);
+}
+
+// A run that ends with a non-zero code keeps no by-product either.
+int finish(int code) {
+  if (code == 0) io::keep_byproducts();
+  else io::discard_byproducts();
+  return code;
 }
 
 int run_with_config(const Command& cmd, const CommonOptions& opts) {
   if (opts.threads > 0) omp_set_num_threads(opts.threads);
-  const config::Config cfg = config::load_config(cmd.schema(), opts.config_file, opts.overrides);
+  // A bad -o is listed in the same round as the config's problems.
+  std::optional<config::Diagnostic> bad_output;
+  if (!opts.output.empty()) {
+    try {
+      check_output_file(opts.output);
+    } catch (const std::invalid_argument& e) {
+      bad_output = config::Diagnostic{"-o " + opts.output.string(), 0, 0, "", e.what()};
+    }
+  }
+  config::Config cfg;
+  try {
+    cfg = load_validated(cmd, cmd.schema(), opts.config_file, opts.overrides);
+  } catch (const config::InputError& e) {
+    if (!bad_output) throw;
+    std::vector<config::Diagnostic> all = e.diagnostics();
+    all.push_back(*bad_output);
+    throw config::InputError(std::move(all));
+  }
+  if (bad_output) throw std::invalid_argument(bad_output->message);
   if (cfg.has("output.file")) check_output_file(output_path(opts, cfg.string("output.file")));
   return cmd.run(cfg, opts);
 }
@@ -146,40 +194,32 @@ int run_cli(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
 
+  // A run's by-products (temp_files.hpp) are those of this command line only.
+  io::keep_byproducts();
   try {
     if (run->parsed()) {
-      int job_line = 0;
-      const std::string job = config::read_job(opts.config_file, &job_line);
-      const Command* cmd = nullptr;
-      std::string jobs;
-      for (const auto& c : commands) {
-        if (!c.schema && !c.optional_schema) continue;
-        if (c.name == job) cmd = &c;
-        jobs += (jobs.empty() ? "" : ", ") + c.name;
-      }
-      if (!cmd) throw config::InputError(config::Diagnostic{opts.config_file.string(), job_line, 1, "job",
-                                                           fmt::format("no subcommand runs job '{}' (jobs: {})", job, jobs)});
+      const Command* cmd = command_for_job(opts.config_file);
+      const std::string& job = cmd->name;
       if (!opts.resume.empty() && !cmd->resumable)
         throw std::invalid_argument(fmt::format("--resume: job '{}' writes no checkpoints", job));
       if ((!opts.from_stage.empty() || !opts.only_stage.empty()) && cmd->name != "pipeline")
         throw std::invalid_argument(fmt::format("--from and --only are for pipelines, not job '{}'", job));
-      if (cmd->schema) return run_with_config(*cmd, opts);
       // A command whose config is optional (fit) reads opts.config_file itself.
-      if (opts.threads > 0) omp_set_num_threads(opts.threads);
-      return cmd->run_without_config(opts);
+      return finish(cmd->schema ? run_with_config(*cmd, opts) : run_without_config(*cmd, opts));
     }
     for (const auto& [sub, cmd] : subs) {
       if (!sub->parsed()) continue;
-      if (cmd->schema) return run_with_config(*cmd, opts);
-      if (opts.threads > 0) omp_set_num_threads(opts.threads);
-      return cmd->run_without_config(opts);
+      return finish(cmd->schema ? run_with_config(*cmd, opts) : run_without_config(*cmd, opts));
     }
   } catch (const config::InputError& e) {
+    io::discard_byproducts();
     return report_input_error(e);
   } catch (const std::invalid_argument& e) {
+    io::discard_byproducts();
     std::fprintf(stderr, "error: %s\nadmix: bad input; nothing was written\n", e.what());
     return 2;
   } catch (const std::exception& e) {
+    io::discard_byproducts();
     std::fprintf(stderr, "admix: run failed: %s\n", e.what());
     return 1;
   }

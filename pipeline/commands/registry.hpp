@@ -5,6 +5,7 @@
 
 #include "pipeline/commands/command.hpp"
 
+#include <filesystem>
 #include <vector>
 
 namespace admix::pipeline {
@@ -29,6 +30,15 @@ Command make_plot_command();
 std::vector<Command> all_commands();
 // The subcommand named `name`, or nullptr.
 const Command* find_command(const std::string& name);
+
+// The subcommand that runs the config's top-level `job`; an unknown job is an InputError at its
+// line, listing the jobs.
+const Command* command_for_job(const std::filesystem::path& config_file);
+
+// The result file must be writable before any work is done: a folder in its place, a missing
+// parent folder or one without write permission is bad input (std::invalid_argument: exit 2,
+// nothing written), not a failure after the whole run.
+void check_output_file(const std::filesystem::path& out);
 
 // Runs the command line. Exit codes: 0 success, 1 failed run, 2 bad input (all problems listed).
 int run_cli(int argc, char** argv);

@@ -8,6 +8,7 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fmt/format.h>
 #include <fstream>
 #include <optional>
@@ -160,14 +161,58 @@ class Loader {
     return in_range(key, out, path, loc);
   }
 
+  // The range is checked on the 64-bit value, before any stage narrows it to an int: 4294967316
+  // is refused, not read as 20.
   bool integer_of(const Key& key, const toml::node& n, const std::string& path, const Location& loc, std::int64_t& out) {
     if (!n.is_integer()) {
-      add_error(loc, path, fmt::format("expected an integer, got {}", node_kind(n)));
+      const bool whole = n.is_floating_point() && std::isfinite(n.as_floating_point()->get()) &&
+                         std::floor(n.as_floating_point()->get()) == n.as_floating_point()->get();
+      add_error(loc, path, fmt::format("expected an integer, got {}{}", node_kind(n),
+                                       whole ? fmt::format(" ({:g}: write it without a decimal point or exponent)",
+                                                           n.as_floating_point()->get())
+                                             : ""));
       return false;
     }
     out = n.as_integer()->get();
-    return in_range(key, static_cast<double>(out), path, loc);
+    // Bounds as 64-bit integers (a double bound beyond the int64 range is no bound).
+    auto bound = [](double b, std::int64_t& v) {
+      if (!(std::abs(b) < 9.2e18)) return false;
+      v = static_cast<std::int64_t>(b);
+      return true;
+    };
+    std::int64_t lo = 0, hi = 0;
+    if (key.min && bound(*key.min, lo) && (key.min_exclusive ? !(out > lo) : !(out >= lo))) {
+      add_error(loc, path, fmt::format("value {} must be {} {}", out, key.min_exclusive ? ">" : ">=", lo));
+      return false;
+    }
+    if (key.max && bound(*key.max, hi) && (key.max_exclusive ? !(out < hi) : !(out <= hi))) {
+      add_error(loc, path, fmt::format("value {} must be {} {}", out, key.max_exclusive ? "<" : "<=", hi));
+      return false;
+    }
+    return true;
   }
+
+  // The list rules of the key: how many entries, in what order.
+  template <class T>
+  void check_list(const Key& key, const std::vector<T>& v, std::size_t given, const std::string& path, const Location& loc) {
+    if (v.size() != given) return;  // an entry is wrong already
+    if (v.size() < key.min_items)
+      add_error(loc, path, fmt::format("needs at least {} entr{}, got {}", key.min_items, key.min_items == 1 ? "y" : "ies", v.size()));
+    else if (key.item_group > 1 && v.size() % key.item_group != 0)
+      add_error(loc, path, fmt::format("needs groups of {} numbers, got {}", key.item_group, v.size()));
+    if constexpr (!std::is_same_v<T, std::string>) {
+      if (key.increasing)
+        for (std::size_t i = 1; i < v.size(); ++i)
+          if (!(v[i] > v[i - 1])) {
+            add_error(loc, path, fmt::format("entries must increase: entry {} ({}) is not above entry {} ({})", i + 1,
+                                             fmt::format("{:g}", static_cast<double>(v[i])), i,
+                                             fmt::format("{:g}", static_cast<double>(v[i - 1]))));
+            break;
+          }
+    }
+  }
+
+  static std::size_t entries(const toml::node& n) { return n.is_array() ? n.as_array()->size() : 1; }
 
   bool string_of(const Key& key, const toml::node& n, const std::string& path, const Location& loc, std::string& out) {
     if (!n.is_string()) {
@@ -232,12 +277,21 @@ class Loader {
         string_of(key, n, path, loc, s);
         return s;
       }
-      case Type::RealList:
-        return list_of<double>(n, loc, [&](const toml::node& e, const Location& l, double& x) { return real_of(key, e, path, l, x); });
-      case Type::IntegerList:
-        return list_of<std::int64_t>(n, loc, [&](const toml::node& e, const Location& l, std::int64_t& x) { return integer_of(key, e, path, l, x); });
-      case Type::StringList:
-        return list_of<std::string>(n, loc, [&](const toml::node& e, const Location& l, std::string& x) { return string_of(key, e, path, l, x); });
+      case Type::RealList: {
+        auto v = list_of<double>(n, loc, [&](const toml::node& e, const Location& l, double& x) { return real_of(key, e, path, l, x); });
+        check_list(key, v, entries(n), path, loc);
+        return v;
+      }
+      case Type::IntegerList: {
+        auto v = list_of<std::int64_t>(n, loc, [&](const toml::node& e, const Location& l, std::int64_t& x) { return integer_of(key, e, path, l, x); });
+        check_list(key, v, entries(n), path, loc);
+        return v;
+      }
+      case Type::StringList: {
+        auto v = list_of<std::string>(n, loc, [&](const toml::node& e, const Location& l, std::string& x) { return string_of(key, e, path, l, x); });
+        check_list(key, v, entries(n), path, loc);
+        return v;
+      }
     }
     return 0.0;
   }
@@ -298,8 +352,8 @@ void insert_value(toml::table& root, const std::string& path, const Value& v) {
 
 }  // namespace
 
-Config parse_config(const Schema& schema_in, std::string_view text, const std::string& source_name,
-                    const std::vector<std::string>& overrides) {
+Loaded parse_config_collect(const Schema& schema_in, std::string_view text, const std::string& source_name,
+                            const std::vector<std::string>& overrides) {
   Schema schema = schema_in;
   schema.add(Key{.path = "job", .type = Type::String, .default_value = Value{schema_in.job()}, .choices = {schema_in.job()},
                  .doc = "the subcommand this config is for"});
@@ -347,29 +401,40 @@ Config parse_config(const Schema& schema_in, std::string_view text, const std::s
     for (const auto& parent : concrete_parents(key.path, loader.tables)) {
       const std::string leaf = key.path.substr(key.path.rfind('.') == std::string::npos ? 0 : key.path.rfind('.') + 1);
       const std::string path = join(parent, leaf);
-      if (loader.values.count(path) || loader.seen.count(path)) continue;
+      if (loader.values.count(path)) continue;
+      // A key given with a bad value (seen) has its error; it takes the default, if any, so that
+      // the checks of the resolved config can still run in the same round.
+      const bool seen = loader.seen.count(path) > 0;
       if (key.default_value) {
         loader.values[path] = *key.default_value;
-      } else if (!key.optional) {
+      } else if (!key.optional && !seen) {
         Location loc{source_name, 0, 0};
         loader.add_error(loc, path, fmt::format("missing required key ({})", key.doc));
       }
     }
   }
-  if (!loader.errors.empty()) throw InputError(std::move(loader.errors));
-
-  Config c;
+  Loaded out;
+  Config& c = out.config;
   c.values_ = std::move(loader.values);
   c.locations_ = std::move(loader.locations);
+  for (auto& [path, loc] : loader.key_locations) c.written_[path] = loc;
   c.table_order_ = std::move(loader.tables);
   c.source_text_ = std::string(text);
   c.source_path_ = source_name;
   c.job_ = schema_in.job();
   c.overrides_ = overrides;
-  return c;
+  out.errors = std::move(loader.errors);
+  return out;
 }
 
-Config load_config(const Schema& schema, const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+Config parse_config(const Schema& schema, std::string_view text, const std::string& source_name,
+                    const std::vector<std::string>& overrides) {
+  Loaded l = parse_config_collect(schema, text, source_name, overrides);
+  if (!l.errors.empty()) throw InputError(std::move(l.errors));
+  return std::move(l.config);
+}
+
+Loaded load_config_collect(const Schema& schema, const std::filesystem::path& file, const std::vector<std::string>& overrides) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw InputError(Diagnostic{file.string(), 0, 0, "", "cannot open config file"});
   std::ostringstream ss;
@@ -387,7 +452,13 @@ Config load_config(const Schema& schema, const std::filesystem::path& file, cons
       throw InputError(Diagnostic{file.string(), 1, 1, "", fmt::format("the config is empty: nothing to run (`admix config "
                                                                       "schema {}` lists its keys)", schema.job())});
   }
-  return parse_config(schema, ss.str(), file.string(), overrides);
+  return parse_config_collect(schema, ss.str(), file.string(), overrides);
+}
+
+Config load_config(const Schema& schema, const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+  Loaded l = load_config_collect(schema, file, overrides);
+  if (!l.errors.empty()) throw InputError(std::move(l.errors));
+  return std::move(l.config);
 }
 
 std::string read_job(const std::filesystem::path& file, int* line) {
@@ -403,9 +474,15 @@ std::string read_job(const std::filesystem::path& file, int* line) {
     throw InputError(Diagnostic{file.string(), static_cast<int>(b.line), static_cast<int>(b.column), "",
                                 std::string(e.description())});
   }
+  if (root.empty())
+    throw InputError(Diagnostic{file.string(), 1, 1, "", "the config is empty: nothing to run (`admix config schema` lists "
+                                                         "the keys of every job)"});
   const auto* job = root.get("job");
-  if (!job || !job->is_string())
-    throw InputError(Diagnostic{file.string(), 0, 0, "job", "missing top-level job = \"<subcommand>\""});
+  if (!job) throw InputError(Diagnostic{file.string(), 1, 1, "job", "missing top-level job = \"<subcommand>\""});
+  if (!job->is_string())
+    throw InputError(Diagnostic{file.string(), static_cast<int>(job->source().begin.line),
+                                static_cast<int>(job->source().begin.column), "job",
+                                "expected a string naming the subcommand (job = \"impact\", ...)"});
   if (line) *line = static_cast<int>(job->source().begin.line);
   return job->as_string()->get();
 }
@@ -453,7 +530,30 @@ std::size_t Config::array_size(std::string_view prefix) const {
 Location Config::where(std::string_view path) const {
   const auto it = locations_.find(path);
   if (it != locations_.end()) return it->second;
+  // A key written with a bad value, or a table: where it is written; a defaulted key: its table.
+  for (std::string p(path); !p.empty(); p = parent_of(p)) {
+    const auto w = written_.find(p);
+    if (w != written_.end()) return w->second;
+  }
   return {source_path_, 0, 0};
+}
+
+bool Config::given(std::string_view path) const {
+  if (written_.find(path) != written_.end()) return true;
+  const auto it = locations_.find(path);
+  return it != locations_.end() && it->second.file.rfind("--set", 0) == 0;
+}
+
+bool Config::in_file(std::string_view path) const { return written_.find(path) != written_.end(); }
+
+std::vector<std::string> Config::given_below(std::string_view table) const {
+  const std::string pre = std::string(table) + ".";
+  std::set<std::string> out;
+  for (const auto& [path, loc] : written_)
+    if (path.rfind(pre, 0) == 0) out.insert(path);
+  for (const auto& [path, loc] : locations_)
+    if (path.rfind(pre, 0) == 0 && loc.file.rfind("--set", 0) == 0) out.insert(path);
+  return {out.begin(), out.end()};
 }
 
 Diagnostic Config::error(std::string_view path, std::string message) const {

@@ -72,6 +72,9 @@ bool path_matches(const std::string& pattern, const std::string& path, bool pref
 }
 
 Schema& Schema::add(Key key) {
+  const bool integer = key.type == Type::Integer || key.type == Type::IntegerList;
+  const bool seed = key.path == "seed" || (key.path.size() > 5 && key.path.compare(key.path.size() - 5, 5, ".seed") == 0);
+  if (integer && !key.max && !seed) key.max = static_cast<double>(kIntegerMax);
   keys_.push_back(std::move(key));
   return *this;
 }
@@ -134,9 +137,14 @@ std::string Schema::describe() const {
     os << k.path << "  (" << type_name(k.type);
     if (!k.unit.empty()) os << ", " << k.unit;
     if (k.min || k.max) {
-      os << ", " << (k.min ? (k.min_exclusive ? "(" : "[") + fmt::format("{:g}", *k.min) : std::string("(-inf"))
-         << ", " << (k.max ? fmt::format("{:g}", *k.max) + (k.max_exclusive ? ")" : "]") : std::string("inf)"));
+      const bool integer = k.type == Type::Integer || k.type == Type::IntegerList;
+      auto bound = [&](double x) { return integer ? std::to_string(static_cast<std::int64_t>(x)) : fmt::format("{:g}", x); };
+      os << ", " << (k.min ? (k.min_exclusive ? "(" : "[") + bound(*k.min) : std::string("(-inf"))
+         << ", " << (k.max ? bound(*k.max) + (k.max_exclusive ? ")" : "]") : std::string("inf)"));
     }
+    if (k.min_items > 0) os << ", at least " << k.min_items << (k.min_items == 1 ? " entry" : " entries");
+    if (k.item_group > 1) os << ", in groups of " << k.item_group;
+    if (k.increasing) os << ", increasing";
     if (!k.choices.empty()) os << ", one of " << fmt::format("{}", fmt::join(k.choices, "|"));
     if (k.default_value) os << ", default " << value_to_string(*k.default_value);
     else if (k.optional) os << ", optional";

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <variant>
@@ -29,7 +30,17 @@ struct Key {
   bool max_exclusive = false;
   std::vector<std::string> choices;  // allowed strings (String, StringList)
   std::string doc;
+  // Lists: at least this many entries; a multiple of `item_group` entries (3: x, y, z triples);
+  // strictly increasing numbers (a time or edge sequence).
+  std::size_t min_items = 0;
+  std::size_t item_group = 0;
+  bool increasing = false;
 };
+
+// Integer keys are read into int fields: one without a max is bounded by kIntegerMax (checked as
+// a 64-bit value before any narrowing), except a seed (leaf "seed"), which takes any 64-bit value
+// from its min.
+inline constexpr std::int64_t kIntegerMax = 2147483647;
 
 class Schema {
  public:

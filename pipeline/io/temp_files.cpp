@@ -10,6 +10,8 @@
 #include <csignal>
 #include <cstring>
 #include <mutex>
+#include <system_error>
+#include <vector>
 
 namespace admix::pipeline::io {
 namespace {
@@ -49,6 +51,38 @@ void unregister_temp_file(const std::filesystem::path& path) {
       g_used[i].store(false, std::memory_order_release);
       return;
     }
+}
+
+namespace {
+std::vector<std::filesystem::path> g_byproducts;  // guarded by g_mutex
+}  // namespace
+
+void register_byproduct(const std::filesystem::path& path) {
+  register_temp_file(path);
+  const std::lock_guard<std::mutex> lock(g_mutex);
+  g_byproducts.push_back(path);
+}
+
+void discard_byproducts() {
+  std::vector<std::filesystem::path> files;
+  {
+    const std::lock_guard<std::mutex> lock(g_mutex);
+    files.swap(g_byproducts);
+  }
+  for (const auto& f : files) {
+    std::error_code ec;
+    std::filesystem::remove(f, ec);
+    unregister_temp_file(f);
+  }
+}
+
+void keep_byproducts() {
+  std::vector<std::filesystem::path> files;
+  {
+    const std::lock_guard<std::mutex> lock(g_mutex);
+    files.swap(g_byproducts);
+  }
+  for (const auto& f : files) unregister_temp_file(f);
 }
 
 void remove_temp_files_on_signal() {

@@ -18,6 +18,14 @@ void unregister_temp_file(const std::filesystem::path& path);
 // Installs the SIGINT and SIGTERM handler (once; later calls do nothing).
 void remove_temp_files_on_signal();
 
+// Files a run writes beside its result before the result itself (a carrier set built from a
+// carriers config into <stem>_carriers.h5): the command line removes them when the run fails
+// (discard_byproducts) and keeps them when it succeeds (keep_byproducts); a signal removes them
+// while they are registered. Thread-safe.
+void register_byproduct(const std::filesystem::path& path);
+void discard_byproducts();
+void keep_byproducts();
+
 // Scoped registration.
 class TempFileGuard {
  public:

@@ -196,4 +196,20 @@ TEST(ImpactCarriers, UnknownCarrierNameIsALocatedError) {
 }
 
 }  // namespace
+TEST(ImpactCarriers, FailedRunLeavesNoBuiltSet) {
+  // The set of a carriers config is built before the agglomerate; an agglomerate that cannot come
+  // to rest in its max_steps fails the run (exit 1), and the set built for it goes too.
+  const fs::path out = scratch("fly_fail.h5");
+  fs::remove(out);
+  fs::remove(scratch("fly_fail_carriers.h5"));
+  std::vector<std::string> args{"impact", kQuickstart.string(), "-o", out.string(), "--quiet"};
+  for (const auto& s : small(carriers_config().string(), {"carrier.names=[\"round\"]", "agglomerate.max_steps=10",
+                                                           "agglomerate.relax_steps=0"}))
+    args.insert(args.end(), {"--set", s});
+  const auto r = test_support::admix(args);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_FALSE(fs::exists(scratch("fly_fail_carriers.h5")));
+  EXPECT_FALSE(fs::exists(out));
+}
+
 }  // namespace admix::pipeline
