@@ -199,19 +199,23 @@ std::string resolve_input(const std::string& f, const config::Config& cfg) {
 }
 
 // Everything the run checks before it fits, collected: the options, and the impact tables the
-// config names (each readable and an impact table) with the exclusions against them.
-std::vector<config::Diagnostic> validate_fit_config(const config::Config& cfg) {
+// config names (each readable and an impact table) with the exclusions against them. Tables given
+// on the command line replace the config's `inputs` (validate_fit_options: those are read, and
+// checked, before the fit).
+std::vector<config::Diagnostic> validate_fit(const config::Config& cfg, bool with_inputs) {
   Checks checks(cfg);
   fit::FitOptions options;
   const bool read = checks.guard("families", [&] { options = read_options(cfg, CommonOptions{}); });
   std::vector<fit::ImpactTable> tables;
   bool all = true;
-  if (cfg.has("inputs"))
+  if (with_inputs && cfg.has("inputs"))
     for (const auto& f : cfg.strings("inputs"))
       all = checks.guard("inputs", [&] { tables.push_back(read_table(resolve_input(f, cfg))); }) && all;
   if (read && all && !tables.empty()) checks.guard("exclude_speeds", [&] { check_exclusions(cfg, options, tables); });
   return checks.diagnostics();
 }
+std::vector<config::Diagnostic> validate_fit_config(const config::Config& cfg) { return validate_fit(cfg, true); }
+std::vector<config::Diagnostic> validate_fit_options(const config::Config& cfg) { return validate_fit(cfg, false); }
 
 int run_fit(const FitArgs& args, const CommonOptions& opts) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -229,7 +233,7 @@ int run_fit(const FitArgs& args, const CommonOptions& opts) {
   }
   const config::Schema schema = fit_schema();
   Command self;
-  self.validate = validate_fit_config;
+  self.validate = h5.empty() ? validate_fit_config : validate_fit_options;
   const config::Config cfg = toml.empty() ? validated(self, config::parse_config_collect(schema, "", "(defaults)", opts.overrides))
                                           : load_validated(self, schema, toml, opts.overrides);
   // The config's tables are the default; tables on the command line replace them.

@@ -231,7 +231,7 @@ void apply_stats_file(const config::Config& c, pbm::Problem& p) {
   if (pbm::deposition_rate_per_cluster(stats, static_cast<int>(c.integer("rates.deposition_max_size"))) >= 0.0)
     taken.push_back("rates.deposition");
   for (const char* k : taken)
-    if (c.where(k).line > 0)
+    if (c.given(k))
       bad.push_back(c.error(k, std::string("is taken from collision_stats.file (") + file.string() + "); remove it here"));
   if (!bad.empty()) throw config::InputError(bad);
   pbm::apply_collision_stats(stats, c.real("reference_frequency"), p);

@@ -335,7 +335,7 @@ TEST(PlotCommand, WrongKindTruncatedOrForeignFilesAreLocatedInputErrors) {
     std::string bytes((std::istreambuf_iterator<char>(src)), std::istreambuf_iterator<char>());
     std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
   }
-  expect_refused("impacts", cut, "not a readable HDF5 file");
+  expect_refused("impacts", cut, "cannot open HDF5 file (truncated or damaged?)");
   const auto text = scratch("notes.h5");
   std::ofstream(text) << "not an HDF5 file\n";
   expect_refused("mix", text, "not an HDF5 file");
