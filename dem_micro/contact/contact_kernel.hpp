@@ -114,13 +114,13 @@ template <class Law>
                                                         const Real3& n, double F_ne, const PairMotion& kin,
                                                         const PairMotion& damp, double dt, ContactHistory& h) {
   PairForces r;
-  const Dashpots dp = Law::dashpots(Law::params(cs.law), pm, cs, h);
+  const typename Law::Params& P = Law::params(cs.law);
 
   // Normal dashpot (v_n > 0: separating), for the Hertz-type laws damp_n sqrt(a) =
   // 2 sqrt(5/6) beta sqrt(S_n m*). The rotational part of v_rel is normal to n, so v_n needs only
   // the centre velocities.
   const double v_n = dot(damp.dv, n);
-  r.F_nd = dp.c_n * v_n;
+  r.F_nd = Law::normal_dashpot(P, cs, h) * v_n;
   Real3 force_on_j = (F_ne + r.F_nd) * n;
   const double adhesive_load = std::abs(F_ne + 2.0 * cs.pull_off);
 
@@ -129,9 +129,10 @@ template <class Law>
     const Real3 vk = kin.dv - cross(kin.wsum, n);
     const Real3 vt_kin = vk - dot(vk, n) * n;
     Real3 xi = detail::rotate_into_tangent_plane(real3(h.xi), n) + dt * vt_kin;
-    const double k_t = dp.k_t;
+    const Tangential tg = Law::tangential(P, pm, cs, h);
+    const double k_t = tg.k_t;
     const Real3 vd = damp.dv - cross(damp.wsum, n);
-    const Real3 F_td = dp.c_t * (vd - dot(vd, n) * n);  // for Hertz-type laws 2 sqrt(5/6) beta sqrt(S_t m*) v_t
+    const Real3 F_td = tg.c_t * (vd - dot(vd, n) * n);  // for Hertz-type laws 2 sqrt(5/6) beta sqrt(S_t m*) v_t
     Real3 F_t = F_td - k_t * xi;
     const double limit = pm.mu_s * adhesive_load;
     const double F_t2 = dot(F_t, F_t);

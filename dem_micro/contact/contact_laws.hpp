@@ -4,8 +4,9 @@
 // checked once per pair by make_contact_scale) and static functions that answer
 //   normal(P, pm, delta, h)   the elastic normal force F_ne at overlap delta (> 0 repulsive) of an
 //                             attached contact; writes the contact radius a and sqrt(a) to h
-//   dashpots(P, pm, cs, h)    the normal dashpot coefficient c_n (F_nd = c_n v_n), the tangential
-//                             spring k_t and its dashpot c_t at the state of h
+//   normal_dashpot(P, cs, h)  the normal dashpot coefficient c_n (F_nd = c_n v_n) at the state of h
+//   tangential(P, pm, cs, h)  the tangential spring k_t and its dashpot c_t (asked only where the
+//                             pair has friction, so a frictionless pair does not form them)
 //   energy(P, pm, delta)      the energy stored in an attached contact, zero at its break, with
 //                             dU/d delta = F_ne
 // The touch state (a contact begins at delta >= 0 and ends at delta <= -break_gap, or delta < 0
@@ -32,9 +33,8 @@
 
 namespace admix::dem {
 
-// The tangential and dashpot coefficients of an active contact.
-struct Dashpots {
-  double c_n = 0.0;  // N s/m (<= 0): F_nd = c_n v_n
+// The tangential coefficients of an active contact.
+struct Tangential {
   double k_t = 0.0;  // N/m
   double c_t = 0.0;  // N s/m (<= 0): F_td = c_t v_t
 };
@@ -116,9 +116,12 @@ inline double hertz_energy(double R_star, double E_star, double delta) {
   return delta > 0.0 ? (8.0 / 15.0) * E_star * std::sqrt(R_star) * delta * delta * std::sqrt(delta) : 0.0;
 }
 // EDEM/LIGGGHTS dashpots and the Mindlin spring of the Hertz-type laws.
-[[gnu::always_inline]] inline Dashpots hertz_type_dashpots(const PairMaterial& pm, const ContactScale& cs,
-                                                           const ContactHistory& h) {
-  return Dashpots{.c_n = cs.damp_n * h.s, .k_t = 8.0 * pm.G_star * h.a, .c_t = cs.damp_t * h.s};
+[[gnu::always_inline]] inline double hertz_type_normal_dashpot(const ContactScale& cs, const ContactHistory& h) {
+  return cs.damp_n * h.s;
+}
+[[gnu::always_inline]] inline Tangential hertz_type_tangential(const PairMaterial& pm, const ContactScale& cs,
+                                                               const ContactHistory& h) {
+  return Tangential{.k_t = 8.0 * pm.G_star * h.a, .c_t = cs.damp_t * h.s};
 }
 
 }  // namespace detail
@@ -133,9 +136,12 @@ struct JkrLaw {
     h.s = jp.sqrt_a;
     return jp.F_ne;
   }
-  [[gnu::always_inline]] static Dashpots dashpots(const Params&, const PairMaterial& pm, const ContactScale& cs,
-                                                  const ContactHistory& h) {
-    return detail::hertz_type_dashpots(pm, cs, h);
+  [[gnu::always_inline]] static double normal_dashpot(const Params&, const ContactScale& cs, const ContactHistory& h) {
+    return detail::hertz_type_normal_dashpot(cs, h);
+  }
+  [[gnu::always_inline]] static Tangential tangential(const Params&, const PairMaterial& pm, const ContactScale& cs,
+                                                      const ContactHistory& h) {
+    return detail::hertz_type_tangential(pm, cs, h);
   }
   static double energy(const Params& P, const PairMaterial& pm, double delta) { return jkr_energy(pm, P, delta); }
 };
@@ -146,9 +152,12 @@ struct HertzLaw {
   [[gnu::always_inline]] static double normal(const Params& P, const PairMaterial&, double delta, ContactHistory& h) {
     return detail::hertz_normal(P.R_star, P.E_star, delta, h);
   }
-  [[gnu::always_inline]] static Dashpots dashpots(const Params&, const PairMaterial& pm, const ContactScale& cs,
-                                                  const ContactHistory& h) {
-    return detail::hertz_type_dashpots(pm, cs, h);
+  [[gnu::always_inline]] static double normal_dashpot(const Params&, const ContactScale& cs, const ContactHistory& h) {
+    return detail::hertz_type_normal_dashpot(cs, h);
+  }
+  [[gnu::always_inline]] static Tangential tangential(const Params&, const PairMaterial& pm, const ContactScale& cs,
+                                                      const ContactHistory& h) {
+    return detail::hertz_type_tangential(pm, cs, h);
   }
   static double energy(const Params& P, const PairMaterial&, double delta) {
     return detail::hertz_energy(P.R_star, P.E_star, delta);
@@ -161,9 +170,12 @@ struct DmtLaw {
   [[gnu::always_inline]] static double normal(const Params& P, const PairMaterial&, double delta, ContactHistory& h) {
     return detail::hertz_normal(P.R_star, P.E_star, delta, h) - P.F_po;
   }
-  [[gnu::always_inline]] static Dashpots dashpots(const Params&, const PairMaterial& pm, const ContactScale& cs,
-                                                  const ContactHistory& h) {
-    return detail::hertz_type_dashpots(pm, cs, h);
+  [[gnu::always_inline]] static double normal_dashpot(const Params&, const ContactScale& cs, const ContactHistory& h) {
+    return detail::hertz_type_normal_dashpot(cs, h);
+  }
+  [[gnu::always_inline]] static Tangential tangential(const Params&, const PairMaterial& pm, const ContactScale& cs,
+                                                      const ContactHistory& h) {
+    return detail::hertz_type_tangential(pm, cs, h);
   }
   // Zero at the break (delta = 0): U = U_Hertz - F_po delta.
   static double energy(const Params& P, const PairMaterial&, double delta) {
@@ -180,9 +192,12 @@ struct LinearLaw {
     h.s = 0.0;
     return P.k_n * delta;
   }
-  [[gnu::always_inline]] static Dashpots dashpots(const Params& P, const PairMaterial&, const ContactScale&,
-                                                  const ContactHistory&) {
-    return Dashpots{.c_n = P.c_n, .k_t = P.k_t, .c_t = P.c_t};
+  [[gnu::always_inline]] static double normal_dashpot(const Params& P, const ContactScale&, const ContactHistory&) {
+    return P.c_n;
+  }
+  [[gnu::always_inline]] static Tangential tangential(const Params& P, const PairMaterial&, const ContactScale&,
+                                                      const ContactHistory&) {
+    return Tangential{.k_t = P.k_t, .c_t = P.c_t};
   }
   static double energy(const Params& P, const PairMaterial&, double delta) {
     return delta > 0.0 ? 0.5 * P.k_n * delta * delta : 0.0;
@@ -209,10 +224,13 @@ struct AnyLaw {
                                               ContactHistory& h) {
     return with_law(P.kind, [&](auto law) { return decltype(law)::normal(decltype(law)::params(P), pm, delta, h); });
   }
-  [[gnu::always_inline]] static Dashpots dashpots(const Params& P, const PairMaterial& pm, const ContactScale& cs,
-                                                  const ContactHistory& h) {
+  [[gnu::always_inline]] static double normal_dashpot(const Params& P, const ContactScale& cs, const ContactHistory& h) {
+    return with_law(P.kind, [&](auto law) { return decltype(law)::normal_dashpot(decltype(law)::params(P), cs, h); });
+  }
+  [[gnu::always_inline]] static Tangential tangential(const Params& P, const PairMaterial& pm, const ContactScale& cs,
+                                                      const ContactHistory& h) {
     return with_law(P.kind,
-                    [&](auto law) { return decltype(law)::dashpots(decltype(law)::params(P), pm, cs, h); });
+                    [&](auto law) { return decltype(law)::tangential(decltype(law)::params(P), pm, cs, h); });
   }
   static double energy(const Params& P, const PairMaterial& pm, double delta) {
     return with_law(P.kind, [&](auto law) { return decltype(law)::energy(decltype(law)::params(P), pm, delta); });
