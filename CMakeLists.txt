@@ -43,6 +43,9 @@ if(HDF5_IS_PARALLEL)
 endif()
 
 find_package(SUNDIALS 6 REQUIRED CONFIG)
+# MPI (Debian's OpenMPI, libopenmpi-dev) for `mpirun -n K admix impact`: the ranks share a sweep's
+# impacts and rank 0 writes through the serial HDF5 above. Only the C API, only in pipeline/.
+find_package(MPI REQUIRED COMPONENTS C)
 find_package(GSL REQUIRED)
 find_package(fmt REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)

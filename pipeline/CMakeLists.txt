@@ -19,7 +19,7 @@ target_compile_definitions(admix_pipeline PUBLIC ${HDF5_DEFINITIONS}
 target_link_libraries(admix_pipeline
   PUBLIC admix_dem_micro admix_kernels_fit admix_pbm_macro ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES}
          PkgConfig::TOMLPP CLI11::CLI11 fmt::fmt GSL::gsl SUNDIALS::generic
-  PRIVATE admix_warnings)
+  PRIVATE admix_warnings MPI::MPI_C)
 
 add_executable(admix main.cpp)
 target_link_libraries(admix PRIVATE admix_pipeline admix_warnings)

@@ -8,6 +8,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev
   libtomlplusplus-dev libcli11-dev libfmt-dev libspdlog-dev
   libgsl-dev librandom123-dev libnanoflann-dev libcgal-dev
+  libopenmpi-dev openmpi-bin
   python3-matplotlib python3-h5py python3-numpy
   lammps time
 )

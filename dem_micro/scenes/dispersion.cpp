@@ -13,6 +13,7 @@
 #include <cmath>
 #include <numbers>
 #include <set>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
 
@@ -164,7 +165,7 @@ void validate_dispersion(const DispersionDef& d) {
          "shell_thickness");
 }
 
-DispersionResult run_dispersion(const DispersionDef& def, const DispersionProgress& progress) {
+DispersionResult run_dispersion(const DispersionDef& def, const DispersionProgress& progress, const DispersionRuns& runs) {
   validate_dispersion(def);
   const auto t_build = std::chrono::steady_clock::now();
   const int n = def.n_drug;
@@ -254,9 +255,16 @@ DispersionResult run_dispersion(const DispersionDef& def, const DispersionProgre
                                 r_d, body ? std::span<const double>(def.body->radii) : std::span<const double>())};
   const std::size_t ns = def.speeds.size();
   out.runs.resize(ns);
+  std::vector<std::size_t> which = runs.speeds;
+  if (which.empty())
+    for (std::size_t s = 0; s < ns; ++s) which.push_back(s);
+  for (const std::size_t s : which)
+    if (s >= ns) throw std::invalid_argument("dispersion: speed index " + std::to_string(s) + " is not in the sweep");
+  std::mutex finished_mutex;
   detail::for_each_task(
-      ns, def.threads,
-      [&](std::size_t s) {
+      which.size(), def.threads,
+      [&](std::size_t j) {
+        const std::size_t s = which[j];
         const double v = def.speeds[s];
         detail::ImpactOutcome o = detail::fire_at_wall(world, setup, def, v, [&](std::int64_t step) {
           if (progress) progress(static_cast<int>(s) + 1, step);
@@ -278,10 +286,14 @@ DispersionResult run_dispersion(const DispersionDef& def, const DispersionProgre
         run.dispersion_ratio = static_cast<double>(run.after.n_detached) / n;
         run.state_after = std::move(o.state_after);
         run.wall_s = o.wall_s;
+        if (runs.finished) {
+          const std::lock_guard<std::mutex> lock(finished_mutex);
+          runs.finished(s, out);
+        }
       },
-      [&](std::size_t s) {
+      [&](std::size_t j) {
         std::ostringstream os;
-        os << "dispersion: impact at " << def.speeds[s] << " m/s"
+        os << "dispersion: impact at " << def.speeds[which[j]] << " m/s"
            << (body ? " on carrier '" + def.body->name + "'" : std::string());
         return os.str();
       });

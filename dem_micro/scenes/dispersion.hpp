@@ -172,8 +172,19 @@ int shell_capacity(const DispersionDef& def);
 // Progress: stage (0 building, 1 + k impact k), steps so far in it.
 using DispersionProgress = std::function<void(int stage, std::int64_t step)>;
 
-// Builds the unit once and shoots a copy of it at every speed. std::runtime_error when the
-// build does not attach every drug and come to rest within build_max_steps.
-DispersionResult run_dispersion(const DispersionDef& def, const DispersionProgress& progress = {});
+// Which speeds to shoot the built unit at (indices into DispersionDef::speeds; empty: all), and
+// a call per finished run with the result so far (the unit, dt and wall_z_m complete, and of
+// the runs only runs[speed]: others may be in flight), from worker threads, serialised: a sweep stores each run as it finishes and a resumed one
+// shoots only the speeds left. The unit is built the same whichever speeds follow.
+struct DispersionRuns {
+  std::vector<std::size_t> speeds;
+  std::function<void(std::size_t speed, const DispersionResult& partial)> finished;
+};
+
+// Builds the unit once and shoots a copy of it at every speed (or those of `runs`; the others
+// stay default runs). std::runtime_error when the build does not attach every drug and come to
+// rest within build_max_steps.
+DispersionResult run_dispersion(const DispersionDef& def, const DispersionProgress& progress = {},
+                                const DispersionRuns& runs = {});
 
 }  // namespace admix::dem

@@ -323,29 +323,38 @@ ImpactOutcome run_impact(const Agglomerate& agg, const ImpactDef& def, int speed
   return out;
 }
 
-ImpactSweep run_impact_sweep(const Agglomerate& agg, const ImpactDef& def, const ImpactProgress& progress) {
+std::vector<ImpactOutcome> run_impacts(const Agglomerate& agg, const ImpactDef& def, const std::vector<int>& which,
+                                       const ImpactProgress& progress, const ImpactFinished& finished) {
   validate_impact(agg, def);
   const int n_speeds = static_cast<int>(def.speeds.size());
   const int total = impact_count(def);
-  ImpactSweep sweep;
-  sweep.impacts.resize(static_cast<std::size_t>(total));
+  for (const int k : which)
+    if (k < 0 || k >= total)
+      throw std::invalid_argument("impact " + std::to_string(k) + " is not in the sweep (0 to " + std::to_string(total - 1) + ")");
+  const int n = static_cast<int>(which.size());
+  std::vector<ImpactOutcome> out(which.size());
   std::exception_ptr error;
   int done = 0;
   // No more threads than impacts: an idle thread would only wait at the loop's barrier.
-  const int threads = std::max(1, std::min(def.threads > 0 ? def.threads : omp_get_max_threads(), total));
+  const int threads = std::max(1, std::min(def.threads > 0 ? def.threads : omp_get_max_threads(), std::max(n, 1)));
   // Each impact is serial and seeded by its own indices; dynamic scheduling only changes which
   // thread runs it, never its numbers.
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-  for (int k = 0; k < total; ++k) {
+  for (int j = 0; j < n; ++j) {
     bool skip = false;
 #pragma omp critical(admix_impact_error)
     skip = static_cast<bool>(error);
     if (skip) continue;
+    const int k = which[static_cast<std::size_t>(j)];
     const int ci = k / (n_speeds * def.n_directions);
     const int s = (k / def.n_directions) % n_speeds;
     const int d = k % def.n_directions;
     try {
-      sweep.impacts[static_cast<std::size_t>(k)] = run_impact(agg, def, s, d, ci);
+      out[static_cast<std::size_t>(j)] = run_impact(agg, def, s, d, ci);
+      if (finished) {
+#pragma omp critical(admix_impact_finished)
+        finished(k, out[static_cast<std::size_t>(j)]);
+      }
     } catch (const std::exception& e) {
       std::ostringstream os;
       os << "impact " << k << " (";
@@ -357,16 +366,28 @@ ImpactSweep run_impact_sweep(const Agglomerate& agg, const ImpactDef& def, const
 #pragma omp critical(admix_impact_progress)
     {
       ++done;
-      if (progress) progress(done, total);
+      if (progress) progress(done, n);
     }
   }
   if (error) std::rethrow_exception(error);
+  return out;
+}
+
+ImpactSweep sweep_of(std::vector<ImpactOutcome> impacts) {
+  ImpactSweep sweep;
+  sweep.impacts = std::move(impacts);
   for (const ImpactOutcome& o : sweep.impacts) {
     sweep.particle_steps += o.particle_steps;
     sweep.compute_seconds += o.engine_seconds;
     sweep.cpu_seconds += o.engine_cpu_seconds;
   }
   return sweep;
+}
+
+ImpactSweep run_impact_sweep(const Agglomerate& agg, const ImpactDef& def, const ImpactProgress& progress) {
+  std::vector<int> all(static_cast<std::size_t>(impact_count(def)));
+  for (std::size_t k = 0; k < all.size(); ++k) all[k] = static_cast<int>(k);
+  return sweep_of(run_impacts(agg, def, all, progress));
 }
 
 }  // namespace admix::dem

@@ -160,6 +160,19 @@ double multisphere_start_distance(const Agglomerate& agglomerate, const CarrierT
 // Progress of a sweep: impacts finished and in all (called from worker threads, serialised).
 using ImpactProgress = std::function<void(int done, int total)>;
 
+// Called once per finished impact with its index in the sweep (from worker threads, serialised),
+// e.g. to store it at once so that a killed sweep keeps what it finished.
+using ImpactFinished = std::function<void(int impact, const ImpactOutcome& outcome)>;
+
+// The impacts of a sweep whose indices are listed in `which` (each in [0, impact_count)), in that
+// order: a shard, a rank's share, or what a resumed sweep has left. Impact k is the same whoever
+// runs it and with whichever others (it is seeded by its own indices). Progress counts these.
+std::vector<ImpactOutcome> run_impacts(const Agglomerate& agglomerate, const ImpactDef& def, const std::vector<int>& which,
+                                       const ImpactProgress& progress = {}, const ImpactFinished& finished = {});
+
+// A sweep of all its impacts in index order, with the totals summed in that order.
+ImpactSweep sweep_of(std::vector<ImpactOutcome> impacts);
+
 // All speeds x directions. An impact that stops (engine error) aborts the sweep with a
 // std::runtime_error naming the impact, its speed and direction.
 ImpactSweep run_impact_sweep(const Agglomerate& agglomerate, const ImpactDef& def, const ImpactProgress& progress = {});

@@ -31,6 +31,8 @@ struct CommonOptions {
   std::filesystem::path resume;        // --resume: a checkpoint to continue from (resumable commands)
   std::string from_stage;              // --from: a pipeline reruns this stage and those after it
   std::string only_stage;              // --only: a pipeline runs this stage alone
+  std::string shard;                   // --shard i/N: this share of a sweep (a shard file) or of the replicates
+  std::vector<std::filesystem::path> merge_inputs;  // admix merge: the sweep's outcomes come from these shards
 };
 
 struct Command {
@@ -57,6 +59,13 @@ struct Command {
   std::function<config::Schema()> optional_schema;
   // Takes --resume CHECKPOINT (a run that writes checkpoints and continues from one).
   bool resumable = false;
+  // A sweep of independent tasks (sweep.hpp): takes --shard i/N, its shards merge with `admix
+  // merge`, and under mpirun its ranks share the tasks.
+  bool sweep = false;
+  // Takes --shard i/N: sweeps, and the pipeline (its share of the mixer replicates).
+  bool shardable = false;
+  // Offers -o/--output (false: the command names its output otherwise, e.g. `admix merge OUT`).
+  bool output_option = true;
 };
 
 // The one-line JSON object of --json: flat keys, numbers/strings/bools/number arrays.

@@ -22,14 +22,21 @@
 // /particles/unit_<carrier>_v_<speed>. JSON: units_from, frame, n_units, units_with_drug,
 // speeds_m_s, fpf, fpf_low, fpf_high, fpf_unit_mean, fines_detached_fraction, confidence, n_drug,
 // n_fines, blend_free_drug_fraction, runs_not_settled, dt_s, impacts_s, wall_s, output.
+// Built units are a sweep over the runs, carrier-major (pipeline/commands/sweep.hpp): each run
+// is journalled as it finishes (--resume builds the units again and shoots only the speeds
+// left), --shard i/N runs the runs k with k mod N = i for `admix merge`, and under mpirun the
+// ranks share the runs.
 #include "pipeline/commands/dem_keys.hpp"
 #include "pipeline/commands/registry.hpp"
 #include "pipeline/commands/validation.hpp"
 
 #include "dem_micro/scenes/dispersion.hpp"
 #include "dem_micro/scenes/dispersion_units.hpp"
+#include "pipeline/commands/mpi_ranks.hpp"
 #include "pipeline/commands/progress.hpp"
+#include "pipeline/commands/sweep.hpp"
 #include "pipeline/io/carrier_io.hpp"
+#include "pipeline/io/dispersion_outcome_bytes.hpp"
 #include "pipeline/io/mix_units.hpp"
 #include "pipeline/io/particle_snapshots.hpp"
 #include "pipeline/io/provenance.hpp"
@@ -273,6 +280,7 @@ void write_site_check(io::H5Writer& w, const std::string& g, const dem::SiteEner
 struct CarrierOutcome {
   std::string name;
   dem::DispersionResult result;
+  std::size_t carrier = 0;  // index into the carriers
 };
 
 // Writes one carrier's unit and runs under g; returns its text table.
@@ -499,6 +507,9 @@ void write_units(io::H5Writer& w, const dem::UnitDispersionResult& r, const dem:
 
 int run_units_command(const config::Config& cfg, const CommonOptions& opts, const dem::DispersionDef& impact) {
   const auto t0 = std::chrono::steady_clock::now();
+  if (!opts.shard.empty() || !opts.resume.empty() || !opts.merge_inputs.empty() || mpi::active())
+    throw std::invalid_argument("dispersion.units_from: units cut from a blend run as one sweep (no --shard, --resume, "
+                                "merge or mpirun); the built units of [carrier] or carrier.set do");
   refuse_build_keys(cfg);
   dem::UnitDispersionDef def;
   def.impact = impact;
@@ -635,24 +646,74 @@ int run_dispersion_command(const config::Config& cfg, const CommonOptions& opts)
     d.body = b;
     dem::validate_dispersion(d);
   }
-  io::H5Writer w(out_path);
-
+  // The sweep's tasks are its runs, carrier-major: task c * n_speeds + s shoots carrier c's unit
+  // at speed s. Those this process runs are journalled as they finish (sweep.hpp); a carrier with
+  // any of them has its unit built (the same unit whichever runs follow).
   const auto n_speeds = static_cast<std::int64_t>(def.speeds.size());
   const std::size_t n_carriers = bodies.empty() ? 1 : bodies.size();
-  const std::int64_t per_carrier = def.build_max_steps + n_speeds * def.impact_max_steps;
-  Progress progress("dispersion", per_carrier * static_cast<std::int64_t>(n_carriers), opts.quiet);
-  std::vector<CarrierOutcome> outcomes;
+  SweepPlan plan(cfg, opts, "dispersion", static_cast<std::int64_t>(n_carriers) * n_speeds, out_path);
+  std::vector<std::vector<std::size_t>> speeds_of(n_carriers);
+  for (const int k : plan.todo())
+    speeds_of[static_cast<std::size_t>(k / n_speeds)].push_back(static_cast<std::size_t>(k % n_speeds));
+  std::int64_t work = 0;
+  for (const auto& v : speeds_of)
+    if (!v.empty()) work += def.build_max_steps + static_cast<std::int64_t>(v.size()) * def.impact_max_steps;
+  Progress progress("dispersion", work, opts.quiet || !plan.writes());
+  std::int64_t base = 0;
   for (std::size_t c = 0; c < n_carriers; ++c) {
+    if (speeds_of[c].empty()) continue;
     dem::DispersionDef d = def;
     if (!bodies.empty()) d.body = bodies[c];
-    const auto base = static_cast<std::int64_t>(c) * per_carrier;
-    outcomes.push_back(CarrierOutcome{
-        bodies.empty() ? cfg.string("carrier.name") : bodies[c].name,
-        dem::run_dispersion(d, [&](int stage, std::int64_t step) {
-          progress.update(base + (stage == 0 ? step : def.build_max_steps + (stage - 1) * def.impact_max_steps + step));
-        })});
+    dem::DispersionRuns runs;
+    runs.speeds = speeds_of[c];
+    runs.finished = [&](std::size_t s, const dem::DispersionResult& partial) {
+      dem::DispersionResult one;  // the unit and this run alone: the others may be in flight
+      one.unit = partial.unit;
+      one.dt = partial.dt;
+      one.wall_z_m = partial.wall_z_m;
+      one.runs = {partial.runs[s]};
+      plan.finished(static_cast<std::int64_t>(c) * n_speeds + static_cast<std::int64_t>(s), io::encode_dispersion_result(one));
+    };
+    // Progress of a carrier's runs in the order they were asked for.
+    std::vector<std::int64_t> slot(def.speeds.size(), 0);
+    for (std::size_t j = 0; j < speeds_of[c].size(); ++j) slot[speeds_of[c][j]] = static_cast<std::int64_t>(j);
+    dem::run_dispersion(d, [&](int stage, std::int64_t step) {
+      progress.update(base + (stage == 0 ? step : def.build_max_steps + slot[static_cast<std::size_t>(stage - 1)] * def.impact_max_steps + step));
+    }, runs);
+    base += def.build_max_steps + static_cast<std::int64_t>(speeds_of[c].size()) * def.impact_max_steps;
   }
   progress.finish();
+  const Outcomes done = plan.collect();
+  if (!plan.writes()) return 0;  // an MPI rank other than 0: rank 0 writes
+  // Each carrier's result from its runs: the unit from the first (every copy is the same unit).
+  std::vector<CarrierOutcome> outcomes;
+  for (const auto& [k, bytes] : done) {
+    const auto c = static_cast<std::size_t>(k / n_speeds);
+    dem::DispersionResult r = io::decode_dispersion_result(bytes);
+    if (outcomes.empty() || outcomes.back().carrier != c) {
+      outcomes.push_back(CarrierOutcome{bodies.empty() ? cfg.string("carrier.name") : bodies[c].name, r, c});
+      outcomes.back().result.runs.clear();
+    }
+    outcomes.back().result.runs.push_back(std::move(r.runs.front()));
+  }
+  if (plan.shard()) {
+    io::H5Writer w(out_path);
+    plan.write_shard(w, done);
+    io::RunInfo info;
+    info.seeds = {def.seed};
+    info.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    io::write_provenance(w, &cfg, opts, info);
+    w.commit();
+    plan.done();
+    JsonLine json;
+    json.add("shard", opts.shard).add("n_runs", static_cast<int>(done.size())).add("output", out_path.string());
+    emit(opts, json,
+         fmt::format("shard {} of the dispersion sweep: {} of its {} runs (carrier x speed); merge the shards with "
+                     "`admix merge OUT SHARDS...`\nwrote {}",
+                     opts.shard, done.size(), n_carriers * def.speeds.size(), out_path.string()));
+    return 0;
+  }
+  io::H5Writer w(out_path);
 
   std::vector<std::string> names;
   std::vector<double> ratios, etas, adhesion, build_steps, fc_median, fc_gsd, fd_median, fd_gsd, build_s, impacts_s;
@@ -706,6 +767,7 @@ int run_dispersion_command(const config::Config& cfg, const CommonOptions& opts)
   info.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   io::write_provenance(w, &cfg, opts, info);
   w.commit();
+  plan.done();
 
   std::string joined;
   for (const auto& n : names) joined += (joined.empty() ? "" : ",") + n;
@@ -782,6 +844,9 @@ Command make_dispersion_command() {
   c.schema = dispersion_schema;
   c.run = run_dispersion_command;
   c.validate = validate_dispersion_config;
+  c.resumable = true;
+  c.sweep = true;
+  c.shardable = true;
   return c;
 }
 

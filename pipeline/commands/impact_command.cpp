@@ -16,15 +16,20 @@
 // q25, median, q75}, largest_fragment_by_carrier_{...}, peak_size_by_carrier_{mean, median};
 // carrier_names lists the carriers (comma-separated, in the order of the rows) and
 // carrier_sub_spheres their sphere counts.
+// Each finished impact is journalled at once (<result>.ckpt; --resume runs only the rest);
+// --shard i/N writes a shard for `admix merge`; under mpirun the ranks share the impacts
+// (pipeline/commands/sweep.hpp).
 #include "pipeline/commands/dem_keys.hpp"
 #include "pipeline/commands/registry.hpp"
 #include "pipeline/commands/validation.hpp"
 
 #include "dem_micro/scenes/impact.hpp"
 #include "pipeline/commands/progress.hpp"
+#include "pipeline/commands/sweep.hpp"
 #include "dem_micro/scenes/metrics.hpp"
 #include "pipeline/io/agglomerate_io.hpp"
 #include "pipeline/io/carrier_io.hpp"
+#include "pipeline/io/impact_outcome_bytes.hpp"
 #include "pipeline/io/impact_table.hpp"
 #include "pipeline/io/particle_snapshots.hpp"
 #include "pipeline/io/provenance.hpp"
@@ -294,6 +299,33 @@ void write_group_summaries(io::H5Writer& w, const std::string& g, const std::vec
   column("normalised_peak_size", &GroupSummary::peak);
 }
 
+// A shard of the sweep: its outcomes for `admix merge`, and its rows of the impact table to look at.
+int write_impact_shard(const config::Config& cfg, const CommonOptions& opts, SweepPlan& plan, const Outcomes& outcomes,
+                       const std::vector<dem::ImpactOutcome>& impacts, const std::filesystem::path& out_path,
+                       const dem::ImpactDef& def, std::chrono::steady_clock::time_point t0) {
+  io::H5Writer w(out_path);
+  plan.write_shard(w, outcomes);
+  std::vector<records::ImpactRecord> records;
+  for (const auto& o : impacts) records.push_back(o.record);
+  io::write_impact_table(w, records);
+  io::RunInfo info;
+  info.seeds = {def.master_seed};
+  info.threads = def.threads;
+  info.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  io::write_provenance(w, &cfg, opts, info);
+  w.commit();
+  plan.done();
+  JsonLine json;
+  json.add("shard", opts.shard)
+      .add("n_impacts", static_cast<int>(impacts.size()))
+      .add("sweep_impacts", dem::impact_count(def))
+      .add("output", out_path.string());
+  emit(opts, json,
+       fmt::format("shard {} of the sweep: {} of its {} impacts (merge the shards with `admix merge OUT SHARDS...`)\nwrote {}",
+                   opts.shard, impacts.size(), dem::impact_count(def), out_path.string()));
+  return 0;
+}
+
 int run_impact_command(const config::Config& cfg, const CommonOptions& opts) {
   const auto t0 = std::chrono::steady_clock::now();
   dem::ImpactDef def = read_impact_def(cfg);
@@ -314,16 +346,25 @@ int run_impact_command(const config::Config& cfg, const CommonOptions& opts) {
   if (!cfg.has("agglomerate.file")) agg = build_agglomerate_with_progress(read_agglomerate_def(cfg), opts);
   dem::validate_impact(agg, def);  // before anything is written
 
-  io::H5Writer w(out_path);
-  // Impacts at different speeds cost differently: the ETA prices each by its speed's own rate.
+  // The impacts this process runs (all, or those a journal, shard or rank leaves it), each
+  // journalled as it finishes (sweep.hpp).
   const int total = dem::impact_count(def);
-  std::vector<int> speed_class(static_cast<std::size_t>(total));
-  for (int k = 0; k < total; ++k)
-    speed_class[static_cast<std::size_t>(k)] = (k / def.n_directions) % static_cast<int>(def.speeds.size());
-  Progress progress("impacts", {}, speed_class, opts.quiet);
-  const dem::ImpactSweep sweep = dem::run_impact_sweep(agg, def, [&](int done, int) { progress.update(done); });
+  SweepPlan plan(cfg, opts, "impact", total, out_path);
+  // Impacts at different speeds cost differently: the ETA prices each by its speed's own rate.
+  std::vector<int> speed_class;
+  for (const int k : plan.todo()) speed_class.push_back((k / def.n_directions) % static_cast<int>(def.speeds.size()));
+  Progress progress("impacts", {}, speed_class, opts.quiet || !plan.writes());
+  dem::run_impacts(agg, def, plan.todo(), [&](int done, int) { progress.update(done); },
+                   [&](int k, const dem::ImpactOutcome& o) { plan.finished(k, io::encode_impact_outcome(o)); });
   progress.finish();
+  const Outcomes outcomes = plan.collect();
+  if (!plan.writes()) return 0;  // an MPI rank other than 0: rank 0 writes
+  std::vector<dem::ImpactOutcome> impacts;
+  for (const auto& [k, bytes] : outcomes) impacts.push_back(io::decode_impact_outcome(bytes));
+  if (plan.shard()) return write_impact_shard(cfg, opts, plan, outcomes, impacts, out_path, def, t0);
+  const dem::ImpactSweep sweep = dem::sweep_of(std::move(impacts));
 
+  io::H5Writer w(out_path);
   std::vector<records::ImpactRecord> records;
   std::vector<std::uint64_t> seeds{def.master_seed};
   double max_overlap = 0.0;
@@ -356,6 +397,7 @@ int run_impact_command(const config::Config& cfg, const CommonOptions& opts) {
   info.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   io::write_provenance(w, &cfg, opts, info);
   w.commit();
+  plan.done();
 
   const double capture = mean_of(sweep.impacts, &records::ImpactRecord::capture_ratio);
   const double largest = mean_of(sweep.impacts, &records::ImpactRecord::largest_fragment_fraction);
@@ -491,6 +533,9 @@ Command make_impact_command() {
   c.schema = impact_schema;
   c.run = run_impact_command;
   c.validate = validate_impact_config;
+  c.resumable = true;
+  c.sweep = true;
+  c.shardable = true;
   return c;
 }
 

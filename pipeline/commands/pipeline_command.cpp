@@ -15,10 +15,13 @@
 // and renamed, so an existing one is complete), a changed spectrum reruns the carriers and
 // everything downstream of them, and each result file works with its subcommand alone.
 // --from STAGE reruns that stage and those after it; --only STAGE runs that one (its inputs must
-// exist).
+// exist); a sweep stage (impact) killed in an earlier run resumes from its journal;
+// --shard i/N runs the mix stage's replicates r with r mod N = i alone (its inputs must
+// exist), for a cluster: a later run without it finds every share's replicates cached.
 #include "pipeline/commands/registry.hpp"
 #include "pipeline/commands/validation.hpp"
 
+#include "pipeline/commands/sweep.hpp"
 #include "pipeline/config/config.hpp"
 #include "pipeline/io/h5.hpp"
 
@@ -169,7 +172,21 @@ int run_pipeline_command(const config::Config& cfg, const CommonOptions& opts) {
     }
   }
   // The stage configs were validated with the pipeline's own (validate_pipeline_config).
+  // --shard i/N: this share of the mix stage's replicates (r mod N = i) and nothing else, as
+  // --only mix would run them; their inputs must exist. Each replicate is its own result file,
+  // so a later run without --shard finds every share's replicates cached and carries on.
+  std::optional<ShardSpec> shard;
+  if (!opts.shard.empty()) {
+    shard = parse_shard(opts.shard);
+    if (!active("mix"))
+      errors.push_back(config::Diagnostic{opts.config_file.string(), 0, 0, "--shard",
+                                          "shares the mix stage's replicates, and this pipeline has no mix stage"});
+    if (!opts.from_stage.empty() || (!opts.only_stage.empty() && opts.only_stage != "mix"))
+      errors.push_back(config::Diagnostic{opts.config_file.string(), 0, 0, "--shard",
+                                          "runs the mix stage's share alone: not with --from, nor --only another stage"});
+  }
   if (!errors.empty()) throw config::InputError(errors);
+  const std::string only = shard ? std::string("mix") : opts.only_stage;
 
   fs::create_directories(dir);
   std::map<std::string, std::vector<fs::path>> produced;  // stage -> result files
@@ -232,10 +249,14 @@ int run_pipeline_command(const config::Config& cfg, const CommonOptions& opts) {
       const fs::path out = dir / fmt::format("{}_{:016x}.h5", name, h);
       run.outputs.push_back(out);
       const bool forced = (!opts.from_stage.empty() && (from_reached || opts.from_stage == name)) ||
-                          opts.only_stage == name;
+                          (opts.only_stage == name && !shard);
       if (opts.from_stage == name) from_reached = true;
-      if (!opts.only_stage.empty() && opts.only_stage != name) {
+      if (!only.empty() && only != name) {
         run.status = fs::exists(out) ? "cached" : "skipped";
+        continue;
+      }
+      if (shard && rep % shard->count != shard->index) {
+        if (run.status.empty()) run.status = "other shard";
         continue;
       }
       if (fs::exists(out) && !forced) {
@@ -248,6 +269,14 @@ int run_pipeline_command(const config::Config& cfg, const CommonOptions& opts) {
       stage_opts.output = out;
       stage_opts.json = false;
       stage_opts.resume.clear();
+      stage_opts.shard.clear();
+      stage_opts.merge_inputs.clear();
+      // A sweep stage killed in an earlier run left its journal beside its result (the same
+      // resolved config, so the same name): it goes on from there.
+      if (const fs::path journal = out.string() + ".ckpt"; cmd->sweep && fs::exists(journal) && !forced) {
+        stage_opts.resume = journal;
+        if (!opts.quiet) fmt::print("pipeline: stage {} resumes from {}\n", name, journal.string());
+      }
       stage_opts.from_stage.clear();
       stage_opts.only_stage.clear();
       if (!opts.quiet) fmt::print("pipeline: stage {} ({}){}\n", name, k.command,
@@ -264,7 +293,7 @@ int run_pipeline_command(const config::Config& cfg, const CommonOptions& opts) {
 
   // The last stage: the population balance against the DEM replicates (admix compare), when both
   // ran; its folder is keyed by the hashes of the files it reads.
-  if (produced.count("pbm") && produced.count("mix") && opts.only_stage.empty()) {
+  if (produced.count("pbm") && produced.count("mix") && only.empty()) {
     StageRun run;
     run.name = "compare";
     const auto ts = std::chrono::steady_clock::now();
@@ -316,6 +345,7 @@ Command make_pipeline_command() {
   c.schema = pipeline_schema;
   c.run = run_pipeline_command;
   c.validate = validate_pipeline_config;
+  c.shardable = true;
   return c;
 }
 

@@ -4,6 +4,8 @@
 // `job`, and the mapping of errors to exit codes.
 #include "pipeline/commands/registry.hpp"
 
+#include "pipeline/commands/mpi_ranks.hpp"
+#include "pipeline/commands/sweep.hpp"
 #include "pipeline/commands/validation.hpp"
 #include "pipeline/config/config.hpp"
 #include "pipeline/io/provenance.hpp"
@@ -36,8 +38,10 @@ std::vector<Command> all_commands() {
       make_export_vtk_command(),
       make_fit_command(),
       make_impact_command(),
+      make_merge_command(),
       make_mix_command(),
       make_pipeline_command(),
+      make_plan_command(),
       make_pbm_command(),
       make_plot_command(),
   };
@@ -95,7 +99,7 @@ struct Offered {
 Offered offered_options(const Command& cmd, CLI::App& sub) {
   if (cmd.schema || cmd.optional_schema) return {};
   const bool has_subcommands = !sub.get_subcommands([](CLI::App*) { return true; }).empty();
-  return {false, !has_subcommands, false, "output folder (default: beside the input file)"};
+  return {false, !has_subcommands && cmd.output_option, false, "output folder (default: beside the input file)"};
 }
 
 void add_common_options(CLI::App& sub, CommonOptions& opts, bool with_config, const Offered& offered = {}) {
@@ -114,7 +118,17 @@ int report_input_error(const config::InputError& e) {
   return 2;
 }
 
+// Under mpirun only a sweep spreads over the ranks; any other command would run K times over
+// one output.
+void check_ranks(const Command& cmd) {
+  if (mpi::active() && !cmd.sweep)
+    throw std::invalid_argument(fmt::format("admix {} does not spread over MPI ranks (sweeps do: impact, dispersion); run "
+                                            "it without mpirun",
+                                            cmd.name));
+}
+
 int run_without_config(const Command& cmd, const CommonOptions& opts) {
+  check_ranks(cmd);
   if (opts.threads > 0) omp_set_num_threads(opts.threads);
   return cmd.run_without_config(opts);
 }
@@ -126,7 +140,10 @@ int finish(int code) {
   return code;
 }
 
-int run_with_config(const Command& cmd, const CommonOptions& opts) {
+int run_with_config(const Command& cmd, const CommonOptions& given) {
+  check_ranks(cmd);
+  CommonOptions opts = given;
+  if (mpi::rank() > 0) opts.quiet = true;  // rank 0 reports for all
   if (opts.threads > 0) omp_set_num_threads(opts.threads);
   // A bad -o is listed in the same round as the config's problems.
   std::optional<config::Diagnostic> bad_output;
@@ -166,8 +183,10 @@ int run_cli(int argc, char** argv) {
   // `admix run CONFIG`: the subcommand is the config's own `job`.
   CLI::App* run = app.add_subcommand("run", "run a config: the subcommand is the config's top-level `job`");
   add_common_options(*run, opts, true);
-  run->add_option("--resume", opts.resume, "continue from a checkpoint (jobs that write them: mix)")
+  run->add_option("--resume", opts.resume, "continue from a checkpoint (mix) or a sweep journal (impact, dispersion)")
       ->check(CLI::ExistingFile);
+  run->add_option("--shard", opts.shard, "share i of N (i/N, 0 <= i < N): of a sweep (impact, dispersion), written as "
+                                         "a shard file for `admix merge`, or of a pipeline's mixer replicates");
   run->add_option("--from", opts.from_stage, "job pipeline: rerun this stage and every stage after it");
   run->add_option("--only", opts.only_stage, "job pipeline: run this stage alone (its inputs must exist)");
 
@@ -182,8 +201,16 @@ int run_cli(int argc, char** argv) {
       sub->add_option("--only", opts.only_stage, "run this stage alone (its inputs must exist)");
     }
     if (cmd.resumable)
-      sub->add_option("--resume", opts.resume, "continue from a checkpoint written by an interrupted run")
+      sub->add_option("--resume", opts.resume,
+                      cmd.sweep ? "continue a killed sweep from its journal (<result>.ckpt): only the unfinished tasks run"
+                                : "continue from a checkpoint written by an interrupted run")
           ->check(CLI::ExistingFile);
+    if (cmd.sweep)
+      sub->add_option("--shard", opts.shard, "run share i of N of the sweep (i/N, 0 <= i < N: the tasks k with k mod N = "
+                                             "i) and write it as a shard file for `admix merge`");
+    else if (cmd.shardable)
+      sub->add_option("--shard", opts.shard, "run share i of N (i/N) of the mix stage's replicates (r mod N = i) alone; "
+                                             "their inputs must exist");
     subs.emplace_back(sub, &cmd);
   }
 
@@ -197,11 +224,17 @@ int run_cli(int argc, char** argv) {
   // A run's by-products (temp_files.hpp) are those of this command line only.
   io::keep_byproducts();
   try {
+    if (!opts.shard.empty()) parse_shard(opts.shard);  // a malformed --shard is refused before any work
+    mpi::start_if_launched();  // only under mpirun; a plain start never touches MPI
     if (run->parsed()) {
       const Command* cmd = command_for_job(opts.config_file);
       const std::string& job = cmd->name;
       if (!opts.resume.empty() && !cmd->resumable)
         throw std::invalid_argument(fmt::format("--resume: job '{}' writes no checkpoints", job));
+      if (!opts.shard.empty() && !cmd->shardable)
+        throw std::invalid_argument(fmt::format("--shard: job '{}' has no shares (sweeps: impact, dispersion; the "
+                                                "pipeline's mixer replicates)",
+                                                job));
       if ((!opts.from_stage.empty() || !opts.only_stage.empty()) && cmd->name != "pipeline")
         throw std::invalid_argument(fmt::format("--from and --only are for pipelines, not job '{}'", job));
       // A command whose config is optional (fit) reads opts.config_file itself.
@@ -213,14 +246,17 @@ int run_cli(int argc, char** argv) {
     }
   } catch (const config::InputError& e) {
     io::discard_byproducts();
-    return report_input_error(e);
+    // Bad input is found alike on every rank, before any collective call: rank 0 reports it.
+    return mpi::rank() == 0 ? report_input_error(e) : 2;
   } catch (const std::invalid_argument& e) {
     io::discard_byproducts();
-    std::fprintf(stderr, "error: %s\nadmix: bad input; nothing was written\n", e.what());
+    if (mpi::rank() == 0) std::fprintf(stderr, "error: %s\nadmix: bad input; nothing was written\n", e.what());
     return 2;
   } catch (const std::exception& e) {
     io::discard_byproducts();
-    std::fprintf(stderr, "admix: run failed: %s\n", e.what());
+    std::fprintf(stderr, "admix: run failed%s: %s\n", mpi::active() ? fmt::format(" on rank {}", mpi::rank()).c_str() : "",
+                 e.what());
+    mpi::abort_all(1);  // the other ranks may wait for this one's outcomes
     return 1;
   }
   return 0;

@@ -21,8 +21,10 @@ Command make_dispersion_command();
 Command make_export_vtk_command();
 Command make_fit_command();
 Command make_impact_command();
+Command make_merge_command();
 Command make_mix_command();
 Command make_pipeline_command();
+Command make_plan_command();
 Command make_pbm_command();
 Command make_plot_command();
 

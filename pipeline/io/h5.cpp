@@ -210,6 +210,10 @@ void H5Writer::write(const std::string& path, const std::vector<std::int64_t>& d
   write_dataset(file_, final_, path, H5T_NATIVE_INT64, data.data(), to_hsize(dims, data.size()));
   write_unit(file_, final_, path);
 }
+void H5Writer::write_bytes(const std::string& path, const std::vector<std::uint8_t>& data) {
+  ensure_parent(path);
+  write_dataset(file_, final_, path, H5T_NATIVE_UINT8, data.data(), to_hsize({}, data.size()));
+}
 void H5Writer::write(const std::string& path, const std::vector<int>& data, std::vector<std::size_t> dims) {
   ensure_parent(path);
   write_dataset(file_, final_, path, H5T_NATIVE_INT, data.data(), to_hsize(dims, data.size()));
@@ -381,6 +385,10 @@ std::vector<double> H5Reader::read_doubles(const std::string& path) const {
 }
 std::vector<std::int64_t> H5Reader::read_ints(const std::string& path) const {
   return read_numbers<std::int64_t>(file_, path_, path, H5T_NATIVE_INT64);
+}
+
+std::vector<std::uint8_t> H5Reader::read_bytes(const std::string& path) const {
+  return read_numbers<std::uint8_t>(file_, path_, path, H5T_NATIVE_UINT8);
 }
 
 std::vector<std::string> H5Reader::read_strings(const std::string& path) const {

@@ -30,6 +30,8 @@ class H5Writer {
   void write(const std::string& path, const std::vector<std::int64_t>& data, std::vector<std::size_t> dims = {});
   void write(const std::string& path, const std::vector<int>& data, std::vector<std::size_t> dims = {});
   void write(const std::string& path, const std::vector<std::string>& data);
+  // Opaque bytes (uint8), e.g. the encoded outcomes of a sweep shard.
+  void write_bytes(const std::string& path, const std::vector<std::uint8_t>& data);
   void write(const std::string& path, const std::string& text);  // scalar string
   void write(const std::string& path, double value);             // scalar
   void write(const std::string& path, std::int64_t value);
@@ -80,6 +82,7 @@ class H5Reader {
   std::vector<std::size_t> dims(const std::string& path) const;
   std::vector<double> read_doubles(const std::string& path) const;
   std::vector<std::int64_t> read_ints(const std::string& path) const;
+  std::vector<std::uint8_t> read_bytes(const std::string& path) const;
   std::vector<std::string> read_strings(const std::string& path) const;
   std::string read_string(const std::string& path) const;
   std::vector<std::string> children(const std::string& group_path) const;
