@@ -67,6 +67,10 @@ void visit_site(A& a, C& c) {
 
 }  // namespace
 
+// GCC 12 at -O3 reports a false -Wstringop-overflow in std::vector<unsigned char>::insert as the
+// archive grows from empty (the sizes it reasons about are the empty vector's).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wstringop-overflow"
 std::vector<std::uint8_t> encode_dispersion_result(const dem::DispersionResult& r) {
   dem::ByteWriter w;
   auto put = [&w](const auto& v) { w.put(v); };
@@ -80,6 +84,7 @@ std::vector<std::uint8_t> encode_dispersion_result(const dem::DispersionResult& 
   w.put(r.wall_z_m);
   return w.take();
 }
+#pragma GCC diagnostic pop
 
 dem::DispersionResult decode_dispersion_result(std::span<const std::uint8_t> bytes) {
   dem::ByteReader rd(bytes);

@@ -28,6 +28,10 @@ void fields(Archive& a, Outcome& o) {
 
 }  // namespace
 
+// GCC 12 at -O3 reports a false -Wstringop-overflow in std::vector<unsigned char>::insert as the
+// archive grows from empty (the sizes it reasons about are the empty vector's).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wstringop-overflow"
 std::vector<std::uint8_t> encode_impact_outcome(const dem::ImpactOutcome& o) {
   dem::ByteWriter w;
   w.put(kLayout);
@@ -42,6 +46,7 @@ std::vector<std::uint8_t> encode_impact_outcome(const dem::ImpactOutcome& o) {
   }
   return w.take();
 }
+#pragma GCC diagnostic pop
 
 dem::ImpactOutcome decode_impact_outcome(std::span<const std::uint8_t> bytes) {
   dem::ByteReader r(bytes);
