@@ -147,7 +147,9 @@ int run_with_config(const Command& cmd, const CommonOptions& given) {
   if (opts.threads > 0) omp_set_num_threads(opts.threads);
   // A bad -o is listed in the same round as the config's problems.
   std::optional<config::Diagnostic> bad_output;
-  if (!opts.output.empty()) {
+  // -o names a result file, except for a command whose result is a folder (the pipeline's
+  // directory, which a rerun finds there).
+  if (!opts.output.empty() && cmd.schema().find("output.file")) {
     try {
       check_output_file(opts.output);
     } catch (const std::invalid_argument& e) {
