@@ -9,7 +9,7 @@
 #  2. Shards: the same sweep as N shards run one after another, then `admix merge`, against one run
 #     (all by NEW, one thread); the merged file is compared with the single run's.
 # Usage (from the repository root):
-#   BASE=/tmp/admix-base NEW=build/admix bench/sweep/journal_and_shards.sh [RUNS] [N]
+#   BASE=/tmp/admix-base NEW=build/admix bench/sweep/journal_and_shards.sh [RUNS] [N]   (SKIP_CALLGRIND=1: wall and CPU only)
 set -euo pipefail
 BASE=${BASE:?an admix binary without the journal}
 NEW=${NEW:-build/admix}
@@ -59,14 +59,17 @@ def datasets(f):
     f.visititems(lambda k, v: names.append(k) if isinstance(v, h5py.Dataset) else None)
     return names
 timing = {"wall_s", "engine_seconds", "engine_cpu_seconds", "particle_steps_per_s", "build_s", "impacts_s"}
+def val(d):
+    v = d[()]
+    if isinstance(v, np.ndarray):
+        return list(v.ravel()) if v.dtype.kind == "O" else v.tobytes()
+    return v if isinstance(v, bytes) else np.asarray(v).tobytes()
 a, b = h5py.File(f"{out}/new.h5"), h5py.File(f"{out}/merged.h5")
-diff = [k for k in datasets(a) if k.split("/")[-1] not in timing and
-        (k not in b or a[k][()].tobytes() != b[k][()].tobytes() if a[k].dtype.kind != "O"
-         else list(a[k][()].ravel()) != list(b[k][()].ravel()))]
+diff = [k for k in datasets(a) if k.split("/")[-1] not in timing and (k not in b or val(a[k]) != val(b[k]))]
 print(f"merged against one run: {len(datasets(a))} datasets, {len(diff)} differ (timings aside){': ' + ', '.join(diff) if diff else ''}")
 PY
 
-if command -v valgrind > /dev/null; then
+if [ -z "${SKIP_CALLGRIND:-}" ] && command -v valgrind > /dev/null; then
   SMALL=(--set agglomerate.n_primaries=30 --set agglomerate.max_steps=30000 --set 'impact.speeds=[0.5, 4.0]'
          --set impact.n_directions=4 --set impact.max_steps=8000 --set impact.check_interval=1000 --set impact.stable_checks=2)
   for bin in BASE NEW; do
