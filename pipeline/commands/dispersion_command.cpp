@@ -653,7 +653,7 @@ int run_dispersion_command(const config::Config& cfg, const CommonOptions& opts)
   const std::size_t n_carriers = bodies.empty() ? 1 : bodies.size();
   SweepPlan plan(cfg, opts, "dispersion", static_cast<std::int64_t>(n_carriers) * n_speeds, out_path);
   std::vector<std::vector<std::size_t>> speeds_of(n_carriers);
-  for (const int k : plan.todo())
+  for (const int k : plan.pending())
     speeds_of[static_cast<std::size_t>(k / n_speeds)].push_back(static_cast<std::size_t>(k % n_speeds));
   std::int64_t work = 0;
   for (const auto& v : speeds_of)

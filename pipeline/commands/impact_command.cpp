@@ -352,9 +352,9 @@ int run_impact_command(const config::Config& cfg, const CommonOptions& opts) {
   SweepPlan plan(cfg, opts, "impact", total, out_path);
   // Impacts at different speeds cost differently: the ETA prices each by its speed's own rate.
   std::vector<int> speed_class;
-  for (const int k : plan.todo()) speed_class.push_back((k / def.n_directions) % static_cast<int>(def.speeds.size()));
+  for (const int k : plan.pending()) speed_class.push_back((k / def.n_directions) % static_cast<int>(def.speeds.size()));
   Progress progress("impacts", {}, speed_class, opts.quiet || !plan.writes());
-  dem::run_impacts(agg, def, plan.todo(), [&](int done, int) { progress.update(done); },
+  dem::run_impacts(agg, def, plan.pending(), [&](int done, int) { progress.update(done); },
                    [&](int k, const dem::ImpactOutcome& o) { plan.finished(k, io::encode_impact_outcome(o)); });
   progress.finish();
   const Outcomes outcomes = plan.collect();

@@ -105,7 +105,7 @@ SweepPlan::SweepPlan(const config::Config& cfg, const CommonOptions& opts, std::
     journal_ = std::make_unique<io::SweepJournal>(journal, command_, share, tasks_);
   }
   for (const int k : mine_)
-    if (!known_.count(k)) todo_.push_back(k);
+    if (!known_.count(k)) pending_.push_back(k);
 }
 
 SweepPlan::~SweepPlan() = default;

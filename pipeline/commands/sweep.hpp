@@ -61,7 +61,7 @@ class SweepPlan {
   ~SweepPlan();
 
   // The tasks this process computes, ascending.
-  const std::vector<int>& todo() const { return todo_; }
+  const std::vector<int>& pending() const { return pending_; }
   // Tasks taken from a journal or from shards.
   std::int64_t known() const { return static_cast<std::int64_t>(known_.size()); }
   // Records a finished task: journalled at once (thread-safe).
@@ -85,7 +85,7 @@ class SweepPlan {
   ShardSpec shard_;
   std::uint64_t hash_;
   bool merging_ = false, sharded_ = false;
-  std::vector<int> mine_, todo_;
+  std::vector<int> mine_, pending_;
   Outcomes known_, computed_;
   std::mutex mutex_;
   std::unique_ptr<io::SweepJournal> journal_;

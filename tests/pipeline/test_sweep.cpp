@@ -39,7 +39,7 @@ TEST(Sweep, ShardsPartitionTheTasks) {
     opts.shard = std::to_string(i) + "/4";
     SweepPlan plan(cfg, opts, "impact", 10, test_support::scratch_file("sweep", "part_" + std::to_string(i) + ".h5"));
     EXPECT_TRUE(plan.shard());
-    for (const int k : plan.todo()) {
+    for (const int k : plan.pending()) {
       EXPECT_EQ(k % 4, i);
       all.insert(k);
     }
@@ -60,7 +60,7 @@ TEST(Sweep, ResumedPlanLeavesOnlyTheUnfinishedTasks) {
   const fs::path journal = out.string() + ".ckpt";
   {
     SweepPlan plan(cfg, CommonOptions{}, "impact", 6, out);
-    EXPECT_EQ(plan.todo(), (std::vector<int>{0, 1, 2, 3, 4, 5}));
+    EXPECT_EQ(plan.pending(), (std::vector<int>{0, 1, 2, 3, 4, 5}));
     plan.finished(4, {1, 2, 3});
     plan.finished(1, {});
   }  // killed: the journal stays
@@ -68,8 +68,8 @@ TEST(Sweep, ResumedPlanLeavesOnlyTheUnfinishedTasks) {
   CommonOptions again;
   again.resume = journal;
   SweepPlan plan(cfg, again, "impact", 6, out);
-  EXPECT_EQ(plan.todo(), (std::vector<int>{0, 2, 3, 5}));
-  for (const int k : plan.todo()) plan.finished(k, {static_cast<std::uint8_t>(k)});
+  EXPECT_EQ(plan.pending(), (std::vector<int>{0, 2, 3, 5}));
+  for (const int k : plan.pending()) plan.finished(k, {static_cast<std::uint8_t>(k)});
   const Outcomes all = plan.collect();
   ASSERT_EQ(all.size(), 6u);
   EXPECT_EQ(all.at(4), (std::vector<std::uint8_t>{1, 2, 3}));

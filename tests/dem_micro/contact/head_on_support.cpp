@@ -4,8 +4,20 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace admix::dem::test {
+
+Material primary_material(double e) {
+  Material m;
+  m.youngs_modulus = 1e8;
+  m.poisson_ratio = 0.3;
+  m.restitution = e;
+  m.sliding_friction = 0.5;
+  return m;
+}
+
+double primary_mass(double radius) { return 1500.0 * 4.0 / 3.0 * std::numbers::pi * radius * radius * radius; }
 
 HeadOnRun integrate_head_on(const HeadOnSetup& s) {
   HeadOnRun out;

@@ -29,6 +29,11 @@ struct HeadOnRun {
 
 HeadOnRun integrate_head_on(const HeadOnSetup& s);
 
+// The benchmark scenes' drug primary (E 100 MPa, nu 0.3, sliding friction 0.5) with restitution e,
+// and the mass of a sphere of its density (1500 kg/m^3).
+Material primary_material(double e);
+double primary_mass(double radius);
+
 // Hertz contact time 2.87 (m*^2 / (R* E*^2 v))^(1/5) (Johnson 1985, Contact Mechanics §11.4).
 double hertz_contact_time(const PairMaterial& pm, const ContactScale& cs, double speed);
 

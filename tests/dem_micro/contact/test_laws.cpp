@@ -27,16 +27,7 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kRadius = 2.5e-6;
 constexpr double kGamma = 0.02;
 
-double sphere_mass(double radius) { return 1500.0 * 4.0 / 3.0 * kPi * radius * radius * radius; }
 
-Material material(double e) {
-  Material m;
-  m.youngs_modulus = 1e8;
-  m.poisson_ratio = 0.3;
-  m.restitution = e;
-  m.sliding_friction = 0.5;
-  return m;
-}
 
 struct LawPair {
   PairMaterial pm;
@@ -46,9 +37,9 @@ struct LawPair {
 // Two equal 5 um spheres (R* = R/2, m* = m/2) under `law`.
 LawPair make(ContactLawKind law, double gamma, double e = 0.5) {
   LawPair p;
-  p.pm = make_pair_material(material(e), material(e), gamma);
+  p.pm = make_pair_material(test::primary_material(e), test::primary_material(e), gamma);
   p.pm.law = law;
-  p.cs = make_contact_scale(p.pm, 0.5 * kRadius, 0.5 * sphere_mass(kRadius));
+  p.cs = make_contact_scale(p.pm, 0.5 * kRadius, 0.5 * test::primary_mass(kRadius));
   return p;
 }
 

@@ -17,18 +17,8 @@ namespace admix::dem {
 namespace {
 
 constexpr double kRadius = 2.5e-6;  // 5 um diameter primaries
-constexpr double kDensity = 1500.0;
 
-double sphere_mass(double radius) { return kDensity * 4.0 / 3.0 * std::numbers::pi * radius * radius * radius; }
 
-Material material(double e) {
-  Material m;
-  m.youngs_modulus = 1e8;
-  m.poisson_ratio = 0.3;
-  m.restitution = e;
-  m.sliding_friction = 0.5;
-  return m;
-}
 
 struct Pair {
   PairMaterial pm;
@@ -39,8 +29,8 @@ struct Pair {
 // wall = true: sphere on a plane (R* = R, m* = m, radius_sum = R: r is the centre-wall distance).
 Pair make_pair(double e, double gamma, bool wall) {
   Pair p;
-  p.pm = make_pair_material(material(e), material(e), gamma);
-  const double m = sphere_mass(kRadius);
+  p.pm = make_pair_material(test::primary_material(e), test::primary_material(e), gamma);
+  const double m = test::primary_mass(kRadius);
   p.cs = wall ? make_contact_scale(p.pm, kRadius, m) : make_contact_scale(p.pm, 0.5 * kRadius, 0.5 * m);
   p.radius_sum = wall ? kRadius : 2.0 * kRadius;
   return p;
