@@ -672,6 +672,7 @@ MixerResult run_mixer(const MixerDef& d, const MixerProgress& progress, const Mi
                    : 0.0;
   res.st = res.samples.back().stokes;
   res.regime = with_drug ? classify_regime(res.samples, res.lambda) : "";
+  if (with_drug) res.plateau = find_plateau(res.samples);
   return res;
 }
 

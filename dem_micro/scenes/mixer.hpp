@@ -140,6 +140,7 @@ struct MixerResult {
   records::CollisionStats stats;        // over the drive
   std::vector<MixerFrame> frames;
   std::string regime;                   // classify_regime on the samples ("" when no drug)
+  Plateau plateau;                      // find_plateau on the samples (whether the blend has settled)
   double st = 0.0;                      // Stokes-like number of the final sample
   double lambda = 0.0;                  // Gamma_ff / Gamma_fc (drug-drug over drug-carrier)
   double dt = 0.0;

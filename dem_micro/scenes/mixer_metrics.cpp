@@ -212,4 +212,28 @@ std::string classify_regime(std::span<const MixerSample> samples, double lambda,
   return lambda > 1.0 ? "insufficient-coalescence" : "insufficient-jamming";
 }
 
+Plateau find_plateau(std::span<const MixerSample> samples, const PlateauRules& rules) {
+  Plateau p;
+  const auto n = samples.size();
+  if (n == 0) return p;
+  const auto k = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(rules.window * n)));
+  double m = 0.0, free = 0.0;
+  for (std::size_t i = n - k; i < n; ++i) {
+    m += samples[i].mixing_index;
+    free += samples[i].free_fraction;
+  }
+  m /= static_cast<double>(k);
+  free /= static_cast<double>(k);
+  // Walk back from the end while the samples stay in the band.
+  std::size_t first = n;
+  while (first > 0 && std::abs(samples[first - 1].mixing_index - m) <= rules.mixing_index_tol &&
+         std::abs(samples[first - 1].free_fraction - free) <= rules.free_fraction_tol)
+    --first;
+  if (first == n) return p;  // the last sample itself lies outside the band around the window mean
+  p.since_s = samples[first].time;
+  p.settled_fraction = static_cast<double>(n - first) / static_cast<double>(n);
+  p.reached = p.settled_fraction >= rules.hold_fraction;
+  return p;
+}
+
 }  // namespace admix::dem

@@ -110,4 +110,24 @@ struct RegimeRules {
 // "insufficient-jamming" (Lambda <= 1: drug bridges carriers into lumps); "" without samples or drug.
 std::string classify_regime(std::span<const MixerSample> samples, double lambda, const RegimeRules& rules = {});
 
+// Whether the blend has stopped changing, so that the final state (and the regime read from it)
+// is the blend's end point and not a moment of a drive that stopped too early. With m and f the
+// means of M and of the free drug fraction over the final window (the regime's window), the
+// settled stretch starts at the earliest sample after which every sample has |M - m| <= m_tol
+// and |free - f| <= free_tol; the plateau is reached when that stretch spans at least
+// hold_fraction of the samples (by default twice the final window: the blend held still for as
+// long again before the window the verdict is read from).
+struct PlateauRules {
+  double mixing_index_tol = 0.05;  // M moves by 1/N_c-sized steps; 0.05 allows one or two captures
+  double free_fraction_tol = 0.02; // about one agglomerate of 20 in 1200 drug either way
+  double window = 0.2;             // the final window (as RegimeRules::plateau_window)
+  double hold_fraction = 0.4;
+};
+struct Plateau {
+  bool reached = false;
+  double since_s = 0.0;            // time (since the start of the drive) the settled stretch starts
+  double settled_fraction = 0.0;   // fraction of the samples in the settled stretch
+};
+Plateau find_plateau(std::span<const MixerSample> samples, const PlateauRules& rules = {});
+
 }  // namespace admix::dem

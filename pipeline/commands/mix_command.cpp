@@ -408,6 +408,13 @@ void write_walls(io::H5Writer& w, const std::vector<dem::WallDef>& walls, const 
   }
 }
 
+// The summary line's word on the plateau: a regime read from a blend still changing is provisional.
+std::string plateau_note(const dem::MixerResult& r) {
+  if (r.regime.empty()) return "";
+  if (r.plateau.reached) return fmt::format(" (settled since {:.3g} s of drive)", r.plateau.since_s);
+  return " (provisional: M and free drug still changing at the end of the drive)";
+}
+
 int run_mix_command(const config::Config& cfg, const CommonOptions& opts) {
   const auto t0 = std::chrono::steady_clock::now();
   dem::MixerDef def = read_def(cfg);
@@ -529,6 +536,11 @@ int run_mix_command(const config::Config& cfg, const CommonOptions& opts) {
   w.write("/mix/summary/final_damage_ratio", last.damage_ratio);
   w.write("/mix/summary/final_free_fraction", last.free_fraction);
   w.write("/mix/summary/regime", r.regime);
+  w.write("/mix/summary/plateau_reached", static_cast<std::int64_t>(r.plateau.reached ? 1 : 0));
+  w.attribute("/mix/summary/plateau_reached", "meaning",
+              std::string("1 when M and the free drug fraction stayed within 0.05 and 0.02 of their final-window means "
+                          "over at least the last 40 % of the samples (the blend has settled)"));
+  w.write("/mix/summary/plateau_since_s", r.plateau.since_s);
   w.write("/mix/summary/stokes_number", r.st);
   w.write("/mix/summary/lambda", r.lambda);
   w.write("/mix/summary/dt_s", r.dt);
@@ -567,16 +579,19 @@ int run_mix_command(const config::Config& cfg, const CommonOptions& opts) {
       .add("stokes_number", r.st)
       .add("lambda", r.lambda)
       .add("regime", r.regime)
+      .add("plateau_reached", r.plateau.reached)
+      .add("plateau_since_s", r.plateau.since_s)
       .add("mode", st.mode)
       .add("wall_s", info.wall_s)
       .add("output", out_path.string());
   const std::string text = fmt::format(
       "mixer ({}, {}): {} carriers, {} drug, {} particles; dt {:.3g} s, {} steps, {:.3g} particle-steps/s\n"
-      "  final M {:.4f}, SAC {:.3f} %, damage ratio {:.4f}, free drug {:.4f}, regime {}\n"
+      "  final M {:.4f}, SAC {:.3f} %, damage ratio {:.4f}, free drug {:.4f}, regime {}{}\n"
       "  collisions per carrier: carrier-carrier {:.4g} /s, carrier-wall {:.4g} /s, cluster impacts {:.4g} /s\n",
       def.kind == dem::MixerKind::Couette ? "couette" : "vibrating", st.mode, def.n_carriers, n_drug,
       r.layout.n_particles, r.dt, r.steps, r.particle_steps_per_s, last.mixing_index, last.sac_percent,
-      last.damage_ratio, last.free_fraction, r.regime.empty() ? "-" : r.regime, st.carrier_carrier_rate_per_s,
+      last.damage_ratio, last.free_fraction, r.regime.empty() ? "-" : r.regime, plateau_note(r),
+      st.carrier_carrier_rate_per_s,
       st.carrier_wall_rate_per_s, st.agglomerate_carrier_rate_per_s);
   emit(opts, json, text + "wrote " + out_path.string());
   return 0;

@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -33,14 +34,15 @@ using test_support::json_number;
 fs::path scratch(const std::string& name) { return test_support::scratch_file("mix_command", name); }
 const fs::path kConfig = fs::path(ADMIX_SOURCE_DIR) / "configs" / "mix" / "couette_small.toml";
 
-// 8 carriers and 4 agglomerates of 8 primaries in a small cell: about a second per run.
+// 8 carriers and 4 agglomerates of 8 primaries in a small cell at 400 rpm: about a second per run.
 std::vector<std::string> small(std::vector<std::string> more = {}) {
   std::vector<std::string> o{"couette.inner_radius=\"0.3 mm\"", "couette.outer_radius=\"0.42 mm\"",
                              "couette.height=\"0.2 mm\"",       "carrier.count=8",
                              "load.agglomerates=4",             "agglomerate.n_primaries=8",
                              "agglomerate.dt_fraction=0.05",    "mixer.settle_time=\"0.5 ms\"",
                              "mixer.mix_time=\"2 ms\"",         "mixer.sample_interval=\"0.25 ms\"",
-                             "mixer.snapshot_interval=\"1 ms\"", "couette.spin_up_time=\"0.2 ms\""};
+                             "mixer.snapshot_interval=\"1 ms\"", "couette.spin_up_time=\"0.2 ms\"",
+                             "couette.speed=\"400 rpm\""};
   o.insert(o.end(), more.begin(), more.end());
   return o;
 }
@@ -82,6 +84,14 @@ TEST(MixCommand, SmallCouetteWritesSeriesStatsAndJson) {
   EXPECT_EQ(r.attribute_string("/observables/mix/wall_work/value", "unit"), "J");
   const auto m = r.read_doubles("/observables/mix/mixing_index/value");
   EXPECT_NEAR(m.back(), json_number(json, "final_mixing_index"), 1e-12);
+  // The plateau verdict: in the JSON and the summary alike, dated at one of the sample times.
+  EXPECT_TRUE(json.find("\"plateau_reached\": true") != std::string::npos ||
+              json.find("\"plateau_reached\": false") != std::string::npos)
+      << json;
+  const double since = json_number(json, "plateau_since_s");
+  EXPECT_DOUBLE_EQ(r.read_doubles("/mix/summary/plateau_since_s").front(), since);
+  const auto times = r.read_doubles("/observables/mix/mixing_index/time");
+  EXPECT_TRUE(std::any_of(times.begin(), times.end(), [&](double t) { return t == since; })) << since;
   EXPECT_TRUE(r.exists("/observables/mix/collision_stats/by_class/carrier-wall/probability"));
   EXPECT_EQ(r.attribute_string("/observables/mix/collision_stats", "mode"), "full");
   // What admix pbm reads back ([collision_stats] file) is what the run counted.

@@ -148,6 +148,49 @@ TEST(RegimeRules, SyntheticSeriesGiveTheFourRegimes) {
   EXPECT_EQ(classify_regime({}, 0.5), "");
 }
 
+// Samples every 1 ms: M and free fraction ramp linearly until t_flat, then stay.
+std::vector<MixerSample> ramp_then_flat(int n, int k_flat, double m_end, double free_end) {
+  std::vector<MixerSample> v;
+  for (int k = 0; k < n; ++k) {
+    const double f = std::min(1.0, static_cast<double>(k) / k_flat);
+    MixerSample s = series_point(f * m_end, 0.6 + f * (free_end - 0.6), 0.0);
+    s.time = 1e-3 * k;
+    v.push_back(s);
+  }
+  return v;
+}
+
+TEST(PlateauRules, RampThenFlatSettlesWhereTheRampEnds) {
+  // 51 samples, flat from sample 20 (t = 20 ms): the settled stretch starts within the band, at
+  // the ramp sample whose M and free fraction are within 0.05 / 0.02 of the end values.
+  const auto s = ramp_then_flat(51, 20, 0.8, 0.1);
+  const Plateau p = find_plateau(s);
+  EXPECT_TRUE(p.reached);
+  // M ramps 0.04 per sample, free drug 0.025 per sample: free drug enters its band at sample 20.
+  EXPECT_NEAR(p.since_s, 20e-3, 1e-12);
+  EXPECT_NEAR(p.settled_fraction, 31.0 / 51.0, 1e-12);
+}
+
+TEST(PlateauRules, ARampToTheEndOrALateStepIsNotAPlateau) {
+  // Still ramping at the end (the regime would be read from a moving blend).
+  EXPECT_FALSE(find_plateau(ramp_then_flat(51, 50, 0.8, 0.1)).reached);
+  // Flat from sample 35 of 51: settled over 16/51 = 31 % < 40 % of the samples.
+  const Plateau late = find_plateau(ramp_then_flat(51, 35, 0.8, 0.1));
+  EXPECT_FALSE(late.reached);
+  EXPECT_GT(late.settled_fraction, 0.2);
+  // Flat from the start with noise inside the band: settled since t = 0.
+  auto noisy = ramp_then_flat(41, 1, 0.5, 0.2);
+  for (std::size_t k = 0; k < noisy.size(); ++k) noisy[k].mixing_index += (k % 2 ? 0.03 : -0.03);
+  const Plateau p = find_plateau(noisy);
+  EXPECT_TRUE(p.reached);
+  EXPECT_NEAR(p.since_s, 1e-3, 1e-12);
+  // A final jump out of the band: nothing settled.
+  auto jump = ramp_then_flat(41, 5, 0.5, 0.2);
+  jump.back().mixing_index = 0.9;
+  EXPECT_FALSE(find_plateau(jump).reached);
+  EXPECT_FALSE(find_plateau({}).reached);
+}
+
 TEST(CollisionCounter, OneCollisionPerTouchOfTwoBodiesAndHistogram) {
   MixerLayout L;
   // Carrier 0: particles 0, 1 (sub-spheres); carrier 1: 2, 3; particle 4 a free drug.
