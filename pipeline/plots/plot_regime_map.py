@@ -3,7 +3,9 @@
 # point per run from its /mix/summary: St = cumulative kinetic energy imparted / (N_contacts,0
 # W_contact) on x, Lambda = Gamma_ff / Gamma_fc on y, both logarithmic, coloured by the regime
 # the run was classified in, the line Lambda = 1 that separates coalescence (above) from jamming
-# (below) among the insufficient-energy runs, and each point labelled with its file.
+# (below) among the insufficient-energy runs, and each point labelled with its file. A run whose
+# blend had not settled by the end of its drive (/mix/summary/plateau_reached = 0) is drawn
+# hollow: its regime is provisional.
 from plotlib import PlotInputError, describe, open_result, plural, save, stem, text
 
 import matplotlib.pyplot as plt  # noqa: E402
@@ -24,7 +26,9 @@ def read_point(path):
         for k in ("stokes_number", "lambda", "regime"):
             if k not in g:
                 raise PlotInputError(f"{path}: /mix/summary/{k} is missing (an incomplete or older mixer result)")
-        return float(g["stokes_number"][()]), float(g["lambda"][()]), text(g["regime"][()])
+        # Results written before the plateau test have no verdict: drawn as settled (filled).
+        settled = int(g["plateau_reached"][()]) != 0 if "plateau_reached" in g else True
+        return float(g["stokes_number"][()]), float(g["lambda"][()]), text(g["regime"][()]), settled
 
 
 def plot(files, outdir, options):
@@ -41,13 +45,18 @@ def plot(files, outdir, options):
     fig, ax = plt.subplots(figsize=(8.6, 6.6))
     known = {r for r, *_ in REGIMES}
     edge_note = False
+    provisional = False
     for regime, label, colour, marker in REGIMES:
         sel = [i for i, p in enumerate(points) if (p[3] if p[3] in known else "") == regime]
         if not sel:
             continue
         x = np.array([st[i] if st[i] > 0 else lo for i in sel])
         edge_note |= any(st[i] <= 0 for i in sel)
-        ax.scatter(x, lam[sel], s=70, color=colour, marker=marker, label=f"{label} ({len(sel)})", zorder=3)
+        settled = np.array([points[i][4] for i in sel])
+        face = [colour if ok else "none" for ok in settled]
+        ax.scatter(x, lam[sel], s=70, facecolors=face, edgecolors=colour, linewidths=1.5, marker=marker,
+                   label=f"{label} ({len(sel)})", zorder=3)
+        provisional |= not settled.all()
         for i, xi in zip(sel, x):
             ax.annotate(stem(points[i][0]), (xi, lam[i]), textcoords="offset points", xytext=(6, 5), fontsize=9)
     ax.axhline(1.0, color="k", ls="--", lw=1, label="\u039b = 1")
@@ -67,6 +76,8 @@ def plot(files, outdir, options):
     title = f"regime map of {plural(len(points), 'mixer run')}"
     if edge_note:
         title += "\n(St = 0 drawn at the left edge)"
+    if provisional:
+        title += "\n(hollow: blend still changing at the end of the drive, regime provisional)"
     ax.set_title(title)
     ax.legend(loc="best", framealpha=0.85)
     fig.tight_layout()
