@@ -20,6 +20,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <exception>
 #include <limits>
 #include <optional>
 #include <span>
@@ -412,6 +413,14 @@ class World {
     }
     static constexpr double kInf = std::numeric_limits<double>::infinity();
   };
+  // What one thread of the parallel reduce collects over its range of particles, in particle
+  // order (stage_reduce); aligned so that two threads' vectors never share a cache line.
+  struct alignas(64) ThreadScratch {
+    std::vector<ContactEvent> pair_events;
+    std::vector<std::vector<ContactEvent>> wall_events;  // per wall
+    std::vector<std::vector<int>> powered;               // per wall: particles whose wall power is nonzero
+    std::exception_ptr error;                            // the first error of the range
+  };
   // Sub-sphere x, v, w from the body state; their displacements go to `moved` when given.
   void place_members(Body& b, Displacements* moved = nullptr);
   void stage_reduce_bodies(StepContext& ctx);
@@ -453,11 +462,20 @@ class World {
   // After a force evaluation: contact events (pairs, walls) and, when time advanced, the work of
   // the moving walls. Nothing runs unless events are on or a wall moves.
   void after_forces(const StepContext& ctx, bool advance) {
+    if (ctx.parallel) {  // the parallel reduce recorded the events
+      if (moving_walls_ && advance) add_wall_work_parallel(ctx);
+      return;
+    }
     if (def_.options.contact_events) record_pair_events(ctx);
     if (def_.options.contact_events || (moving_walls_ && advance)) record_wall_events_and_work(ctx, advance);
   }
   void record_pair_events(const StepContext& ctx);
   void record_wall_events_and_work(const StepContext& ctx, bool advance);
+  void size_wall_touch_prev();
+  // The parallel reduce of particles [lo, hi) by one thread (world_step.cpp), and the wall work
+  // summed from what its threads collected.
+  void reduce_range(std::size_t lo, std::size_t hi, StepContext& ctx, double& max_delta, ThreadScratch& s);
+  void add_wall_work_parallel(const StepContext& ctx);
   // Forces evaluated outside a step (initial state, evaluate_forces) see the velocities of now.
   void current_velocities_as_predicted();
   [[noreturn]] void throw_pair_error(std::size_t k, const StepContext& ctx) const;
@@ -541,6 +559,10 @@ class World {
   std::vector<std::vector<std::uint8_t>> wall_touch_prev_;  // per wall and particle
   std::vector<ContactEvent> events_;
   std::vector<double> wall_work_;
+  // Per thread of the parallel reduce: its events and, per wall, its particles with a nonzero
+  // wall power, each in particle order over the thread's range (merged in thread order).
+  std::vector<ThreadScratch> scratch_;
+  std::size_t scratch_used_ = 0;  // threads of the last parallel reduce
   bool moving_walls_ = false;
 
   std::vector<RemovedParticle> removed_;

@@ -24,6 +24,9 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <utility>
+
+#include <omp.h>
 
 namespace admix::dem {
 namespace {
@@ -226,12 +229,24 @@ bool World::list_still_valid(const StepContext& ctx) const {
   const double W = skin_ + shell_;
   if (!(ctx.max_displacement2 < 0.25 * W * W || ctx.displacement_box2 < W * W)) return false;
   const std::size_t ns = list_.shell_i.size();
-  for (std::size_t s = 0; s < ns; ++s) {
+  auto holds = [&](std::size_t s) {
     const auto i = u(list_.shell_i[s]);
     const auto j = u(list_.shell_j[s]);
     const Vec3 dd = (x_[i] - x_build_[i]) - (x_[j] - x_build_[j]);
     const double g = list_.shell_gap[s];
-    if (!(dd.squaredNorm() < g * g)) return false;
+    return dd.squaredNorm() < g * g;
+  };
+  if (ctx.parallel) {
+    // Every step between rebuilds once displacements pass skin/2: split over the threads (the
+    // answer, a logical and, does not depend on the order; no early exit, but a failing pair
+    // means a rebuild, which costs far more).
+    bool ok = true;
+#pragma omp parallel for schedule(static) num_threads(ctx.threads) reduction(&& : ok)
+    for (std::size_t s = 0; s < ns; ++s) ok = ok && holds(s);
+    return ok;
+  }
+  for (std::size_t s = 0; s < ns; ++s) {
+    if (!holds(s)) return false;
   }
   return true;
 }
@@ -446,14 +461,18 @@ void World::record_pair_events(const StepContext& ctx) {
   }
 }
 
+void World::size_wall_touch_prev() {
+  wall_touch_prev_.resize(def_.walls.size());
+  for (std::vector<std::uint8_t>& prev : wall_touch_prev_) prev.resize(x_.size(), 0);
+}
+
 void World::record_wall_events_and_work(const StepContext& ctx, bool advance) {
   const std::size_t nw = def_.walls.size();
   const std::size_t n = x_.size();
   if (def_.options.contact_events) {
-    wall_touch_prev_.resize(nw);
+    size_wall_touch_prev();
     for (std::size_t wi = 0; wi < nw; ++wi) {
       std::vector<std::uint8_t>& prev = wall_touch_prev_[wi];
-      prev.resize(n, 0);
       for (std::size_t p = 0; p < n; ++p) {
         const std::uint8_t t = wall_hist_[wi][p].touching ? 1 : 0;
         if (t == prev[p]) continue;
@@ -483,54 +502,164 @@ void World::record_wall_events_and_work(const StepContext& ctx, bool advance) {
   }
 }
 
+// A wall at rest this step (a static plate, a moving wall before its start time) has zero surface
+// velocity and spin: every term of its power is +-0.
+namespace {
+bool wall_at_rest(const WallState& ws) { return (ws.velocity.array() == 0.0).all() && (ws.omega.array() == 0.0).all(); }
+}  // namespace
+
 void World::stage_reduce(StepContext& ctx) {
   const std::size_t n = x_.size();
   const bool walls = !def_.walls.empty();
   const bool ext = !f_ext_.empty();
   const bool grav = def_.options.gravity.has_value();
-  const Vec3 g = grav ? *def_.options.gravity : Vec3::Zero();
   double max_delta = ctx.max_overlap;
-  auto finish = [&](std::size_t p, double& md) {
-    if (walls) wall_forces(p, ctx, md);
-    if (ext) f_[p] += f_ext_[p];
-    if (grav && !(flags_[p] & (kFrozen | kRemoved))) f_[p] += m_[p] * g;
-  };
   if (!ctx.parallel) {
+    const Vec3 g = grav ? *def_.options.gravity : Vec3::Zero();
     if (walls || ext || grav) {
-      for (std::size_t p = 0; p < n; ++p) finish(p, max_delta);
-    }
-  } else {
-    const std::vector<int>& off = list_.incidence_offsets;
-    const std::vector<int>& inc = list_.incidence;
-    // An exception cannot leave an OpenMP region: record it and rethrow outside.
-    std::exception_ptr error;
-#pragma omp parallel for schedule(static) num_threads(ctx.threads) reduction(max : max_delta)
-    for (std::size_t p = 0; p < n; ++p) {
-      Vec3 f = Vec3::Zero();
-      Vec3 t = Vec3::Zero();
-      for (int e = off[p]; e < off[p + 1]; ++e) {
-        const int entry = inc[static_cast<std::size_t>(e)];
-        const auto k = static_cast<std::size_t>(entry >> 1);
-        if (entry & 1) {
-          f -= pair_f_[k];
-          t += pair_tj_[k];
-        } else {
-          f += pair_f_[k];
-          t += pair_ti_[k];
-        }
-      }
-      f_[p] = f;
-      t_[p] = t;
-      try {
-        finish(p, max_delta);
-      } catch (...) {
-#pragma omp critical(admix_world_error)
-        if (!error) error = std::current_exception();
+      for (std::size_t p = 0; p < n; ++p) {
+        if (walls) wall_forces(p, ctx, max_delta);
+        if (ext) f_[p] += f_ext_[p];
+        if (grav && !(flags_[p] & (kFrozen | kRemoved))) f_[p] += m_[p] * g;
       }
     }
-    if (error) std::rethrow_exception(error);
+    ctx.max_overlap = max_delta;
+    return;
+  }
+  // One region: each thread takes one contiguous range of particles (the same split whatever the
+  // schedule), sums their pair wrenches, adds walls and body forces, and collects the contact
+  // events of the pairs they own and of their wall contacts. Joined in thread order, the events
+  // are those of the serial pass (pairs in list order, which is owner order, then walls by
+  // particle), and the first error is that of the lowest particle, as the serial pass throws it.
+  if (def_.options.contact_events) size_wall_touch_prev();
+  const auto nt = static_cast<std::size_t>(std::max(ctx.threads, 1));
+  if (scratch_.size() < nt) scratch_.resize(nt);
+  std::size_t used = 1;
+#pragma omp parallel num_threads(ctx.threads) reduction(max : max_delta)
+  {
+    const auto T = static_cast<std::size_t>(omp_get_num_threads());
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    if (t == 0) used = T;
+    reduce_range(n * t / T, n * (t + 1) / T, ctx, max_delta, scratch_[t]);
+  }
+  scratch_used_ = used;
+  for (std::size_t t = 0; t < used; ++t) {
+    if (scratch_[t].error) std::rethrow_exception(std::exchange(scratch_[t].error, nullptr));
+  }
+  if (def_.options.contact_events) {
+    for (std::size_t t = 0; t < used; ++t)
+      events_.insert(events_.end(), scratch_[t].pair_events.begin(), scratch_[t].pair_events.end());
+    for (std::size_t wi = 0; wi < def_.walls.size(); ++wi) {
+      for (std::size_t t = 0; t < used; ++t)
+        events_.insert(events_.end(), scratch_[t].wall_events[wi].begin(), scratch_[t].wall_events[wi].end());
+    }
   }
   ctx.max_overlap = max_delta;
+}
+
+void World::reduce_range(std::size_t lo, std::size_t hi, StepContext& ctx, double& max_delta, ThreadScratch& s) {
+  const std::size_t nw = def_.walls.size();
+  const bool ext = !f_ext_.empty();
+  const bool grav = def_.options.gravity.has_value();
+  const Vec3 g = grav ? *def_.options.gravity : Vec3::Zero();
+  const bool events = def_.options.contact_events;
+  const int* off = list_.incidence_offsets.data();
+  const int* inc = list_.incidence.data();
+  // Raw views, so that the pushes below do not make the compiler reload every vector's data.
+  struct WallView {
+    const ContactHistory* hist;
+    std::uint8_t* prev;
+    const double* power;  // null unless the wall moves this step
+  };
+  std::vector<WallView> view(nw);
+  for (std::size_t wi = 0; wi < nw; ++wi) {
+    const bool moving = moving_walls_ && !wall_at_rest(wall_now_[wi]);
+    view[wi] = WallView{wall_hist_[wi].data(), events ? wall_touch_prev_[wi].data() : nullptr,
+                        moving ? wall_power_[wi].data() : nullptr};
+  }
+  const int* pair_off = list_.offsets.data();
+  const int* partner = list_.partner.data();
+  const ContactHistory* hist = list_.history.data();
+  std::uint8_t* touch_prev = pair_touch_prev_.data();
+  const std::uint8_t* track = track_.data();
+  s.pair_events.clear();
+  s.wall_events.resize(nw);
+  s.powered.resize(nw);
+  for (std::size_t wi = 0; wi < nw; ++wi) {
+    s.wall_events[wi].clear();
+    s.powered[wi].clear();
+  }
+  for (std::size_t p = lo; p < hi; ++p) {
+    Vec3 f = Vec3::Zero();
+    Vec3 t = Vec3::Zero();
+    for (int e = off[p]; e < off[p + 1]; ++e) {
+      const int entry = inc[e];
+      const auto k = static_cast<std::size_t>(entry >> 1);
+      if (entry & 1) {
+        f -= pair_f_[k];
+        t += pair_tj_[k];
+      } else {
+        f += pair_f_[k];
+        t += pair_ti_[k];
+      }
+    }
+    f_[p] = f;
+    t_[p] = t;
+    if (nw > 0) {
+      try {
+        wall_forces(p, ctx, max_delta);
+      } catch (...) {
+        s.error = std::current_exception();
+        return;
+      }
+    }
+    const bool live = !(flags_[p] & (kFrozen | kRemoved));
+    if (ext) f_[p] += f_ext_[p];
+    if (grav && live) f_[p] += m_[p] * g;
+    for (std::size_t wi = 0; wi < nw; ++wi) {
+      const WallView& wv = view[wi];
+      // The work of the moving walls sums only nonzero powers (add_wall_work_parallel).
+      if (wv.power && live && wv.power[p] != 0.0) s.powered[wi].push_back(static_cast<int>(p));
+      if (!events) continue;
+      // As record_wall_events_and_work, for particle p.
+      const std::uint8_t tc = wv.hist[p].touching ? 1 : 0;
+      if (tc == wv.prev[p]) continue;
+      wv.prev[p] = tc;
+      if (!track[p]) continue;
+      const WallState& ws = wall_now_[wi];
+      const WallGap gap = wall_gap(def_.walls[wi], ws, x_[p], r_[p]);
+      const Vec3 c = x_[p] + (r_[p] - 0.5 * std::max(gap.delta, -r_[p])) * gap.n;
+      const double vn = (v_[p] - ws.surface_velocity(c)).dot(gap.n);
+      s.wall_events[wi].push_back(ContactEvent{ctx.step, static_cast<int>(p), -1 - static_cast<int>(wi), tc != 0, vn});
+    }
+    if (!events) continue;
+    // As record_pair_events, for the pairs p owns.
+    for (int kk = pair_off[p]; kk < pair_off[p + 1]; ++kk) {
+      const std::uint8_t tc = hist[kk].touching ? 1 : 0;
+      if (tc == touch_prev[kk]) continue;
+      touch_prev[kk] = tc;
+      const auto j = u(partner[kk]);
+      if (!(track[p] | track[j])) continue;
+      const auto k = static_cast<std::size_t>(kk);
+      const double vn = (v_[p] - v_[j]).dot(pair_n_[k]);
+      s.pair_events.push_back(ContactEvent{ctx.step, static_cast<int>(p), static_cast<int>(j), tc != 0, vn});
+    }
+  }
+}
+
+// The serial sum of record_wall_events_and_work runs over every particle in ascending order; a
+// term of +-0 leaves a sum unchanged (x + 0 = x, and the sum starts at +0, so +0 + -0 = +0 is
+// the serial result too), so summing only the nonzero terms, in the same order, gives its bits.
+void World::add_wall_work_parallel(const StepContext& ctx) {
+  for (std::size_t wi = 0; wi < def_.walls.size(); ++wi) {
+    if (wall_at_rest(wall_now_[wi])) continue;
+    double power = 0.0;
+    const std::vector<double>& pw = wall_power_[wi];
+    for (std::size_t t = 0; t < scratch_used_; ++t) {
+      for (const int p : scratch_[t].powered[wi]) power += pw[u(p)];
+    }
+    wall_work_[wi] += power * ctx.dt;
+  }
 }
 
 // The first half kick and the drift of particle p (sub-spheres move with their bodies).
@@ -585,8 +714,8 @@ void World::stage_integrate_first(StepContext& ctx) {
 }
 
 // The second half kick of this step and the first half kick and drift of the next in one pass
-// over the particles (serial path, no bodies): the force is the same for both halves, and the
-// operations are those of stage_integrate_second then stage_integrate_first, so the bits are too.
+// over the particles (no bodies; serial or threaded): the force is the same for both halves, and
+// the operations are those of stage_integrate_second then stage_integrate_first, so the bits are too.
 void World::stage_kick_kick_drift(const StepContext& ctx, StepContext& next) {
   const double h = 0.5 * ctx.dt;
   const double dt = next.dt;
@@ -594,11 +723,20 @@ void World::stage_kick_kick_drift(const StepContext& ctx, StepContext& next) {
   size_predicted();
   double sum = 0.0;
   Displacements moved;
-  for (std::size_t p = 0; p < n; ++p) {
+  auto body = [&](std::size_t p, Displacements& m) __attribute__((always_inline)) {
     v_[p] += (h * inv_m_[p]) * f_[p];
     w_[p] += (h * inv_i_[p]) * t_[p];
-    sum += v_[p].sum() + w_[p].sum();
-    kick_drift(p, h, dt, moved);
+    const double s = v_[p].sum() + w_[p].sum();
+    kick_drift(p, h, dt, m);
+    return s;
+  };
+  if (ctx.parallel) {
+    // As in stage_integrate_first: the reductions feed only order-free tests (finiteness, bounds).
+#pragma omp declare reduction(merge : Displacements : omp_out.merge(omp_in)) initializer(omp_priv = Displacements{})
+#pragma omp parallel for schedule(static) num_threads(ctx.threads) reduction(merge : moved) reduction(+ : sum)
+    for (std::size_t p = 0; p < n; ++p) sum += body(p, moved);
+  } else {
+    for (std::size_t p = 0; p < n; ++p) sum += body(p, moved);
   }
   if (!std::isfinite(sum)) throw_velocity_error(ctx);
   set_displacements(next, moved);
@@ -677,7 +815,7 @@ void World::run_piece(std::int64_t n_steps) {
   // Between two steps of one run nothing outside changes the state, so the second half kick of a
   // step and the first half of the next are one pass (stage_kick_kick_drift); `next` then already
   // holds the next step's displacements.
-  const bool fuse = !uses_parallel_path() && bodies_.empty();
+  const bool fuse = bodies_.empty();
   bool drifted = false;
   StepContext next;
   for (std::int64_t s = 0; s < n_steps; ++s) {
