@@ -120,7 +120,7 @@ template <class Law>
   // 2 sqrt(5/6) beta sqrt(S_n m*). The rotational part of v_rel is normal to n, so v_n needs only
   // the centre velocities.
   const double v_n = dot(damp.dv, n);
-  r.F_nd = Law::normal_dashpot(P, cs, h) * v_n;
+  r.F_nd = Law::normal_dashpot(P, cs, h.a, h.s) * v_n;
   Real3 force_on_j = (F_ne + r.F_nd) * n;
   const double adhesive_load = std::abs(F_ne + 2.0 * cs.pull_off);
 
@@ -129,7 +129,7 @@ template <class Law>
     const Real3 vk = kin.dv - cross(kin.wsum, n);
     const Real3 vt_kin = vk - dot(vk, n) * n;
     Real3 xi = detail::rotate_into_tangent_plane(real3(h.xi), n) + dt * vt_kin;
-    const Tangential tg = Law::tangential(P, pm, cs, h);
+    const Tangential tg = Law::tangential(P, pm, cs, h.a, h.s);
     const double k_t = tg.k_t;
     const Real3 vd = damp.dv - cross(damp.wsum, n);
     const Real3 F_td = tg.c_t * (vd - dot(vd, n) * n);  // for Hertz-type laws 2 sqrt(5/6) beta sqrt(S_t m*) v_t

@@ -4,9 +4,12 @@
 // checked once per pair by make_contact_scale) and static functions that answer
 //   normal(P, pm, delta, h)   the elastic normal force F_ne at overlap delta (> 0 repulsive) of an
 //                             attached contact; writes the contact radius a and sqrt(a) to h
-//   normal_dashpot(P, cs, h)  the normal dashpot coefficient c_n (F_nd = c_n v_n) at the state of h
-//   tangential(P, pm, cs, h)  the tangential spring k_t and its dashpot c_t (asked only where the
+//   normal_dashpot(P, cs, a, s)  the normal dashpot coefficient c_n (F_nd = c_n v_n) at contact
+//                             radius a (s = sqrt(a)), as the law's normal() left them in the history
+//   tangential(P, pm, cs, a, s)  the tangential spring k_t and its dashpot c_t (asked only where the
 //                             pair has friction, so a frictionless pair does not form them)
+//                             These two are templates on the number type: double, or two pairs
+//                             at once (contact_kernel_pairs.hpp), with the same operations per lane.
 //   energy(P, pm, delta)      the energy stored in an attached contact, zero at its break, with
 //                             dU/d delta = F_ne
 // The touch state (a contact begins at delta >= 0 and ends at delta <= -break_gap, or delta < 0
@@ -30,14 +33,29 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 namespace admix::dem {
 
-// The tangential coefficients of an active contact.
-struct Tangential {
-  double k_t = 0.0;  // N/m
-  double c_t = 0.0;  // N s/m (<= 0): F_td = c_t v_t
+// The tangential coefficients of an active contact (T: double, or one lane per pair).
+template <class T>
+struct TangentialOf {
+  T k_t;  // N/m
+  T c_t;  // N s/m (<= 0): F_td = c_t v_t
 };
+using Tangential = TangentialOf<double>;
+
+// A constant in every lane of T (the identity for double).
+template <class T>
+[[gnu::always_inline]] inline T splat(double c) {
+  if constexpr (std::is_same_v<T, double>) {
+    return c;
+  } else {
+    T v{};
+    for (std::size_t l = 0; l < sizeof(T) / sizeof(double); ++l) v[l] = c;
+    return v;
+  }
+}
 
 namespace detail {
 
@@ -116,12 +134,14 @@ inline double hertz_energy(double R_star, double E_star, double delta) {
   return delta > 0.0 ? (8.0 / 15.0) * E_star * std::sqrt(R_star) * delta * delta * std::sqrt(delta) : 0.0;
 }
 // EDEM/LIGGGHTS dashpots and the Mindlin spring of the Hertz-type laws.
-[[gnu::always_inline]] inline double hertz_type_normal_dashpot(const ContactScale& cs, const ContactHistory& h) {
-  return cs.damp_n * h.s;
+template <class T>
+[[gnu::always_inline]] inline T hertz_type_normal_dashpot(const ContactScale& cs, T s) {
+  return cs.damp_n * s;
 }
-[[gnu::always_inline]] inline Tangential hertz_type_tangential(const PairMaterial& pm, const ContactScale& cs,
-                                                               const ContactHistory& h) {
-  return Tangential{.k_t = 8.0 * pm.G_star * h.a, .c_t = cs.damp_t * h.s};
+template <class T>
+[[gnu::always_inline]] inline TangentialOf<T> hertz_type_tangential(const PairMaterial& pm, const ContactScale& cs,
+                                                                    T a, T s) {
+  return TangentialOf<T>{.k_t = 8.0 * pm.G_star * a, .c_t = cs.damp_t * s};
 }
 
 }  // namespace detail
@@ -136,12 +156,14 @@ struct JkrLaw {
     h.s = jp.sqrt_a;
     return jp.F_ne;
   }
-  [[gnu::always_inline]] static double normal_dashpot(const Params&, const ContactScale& cs, const ContactHistory& h) {
-    return detail::hertz_type_normal_dashpot(cs, h);
+  template <class T>
+  [[gnu::always_inline]] static T normal_dashpot(const Params&, const ContactScale& cs, T, T s) {
+    return detail::hertz_type_normal_dashpot(cs, s);
   }
-  [[gnu::always_inline]] static Tangential tangential(const Params&, const PairMaterial& pm, const ContactScale& cs,
-                                                      const ContactHistory& h) {
-    return detail::hertz_type_tangential(pm, cs, h);
+  template <class T>
+  [[gnu::always_inline]] static TangentialOf<T> tangential(const Params&, const PairMaterial& pm,
+                                                           const ContactScale& cs, T a, T s) {
+    return detail::hertz_type_tangential(pm, cs, a, s);
   }
   static double energy(const Params& P, const PairMaterial& pm, double delta) { return jkr_energy(pm, P, delta); }
 };
@@ -152,12 +174,14 @@ struct HertzLaw {
   [[gnu::always_inline]] static double normal(const Params& P, const PairMaterial&, double delta, ContactHistory& h) {
     return detail::hertz_normal(P.R_star, P.E_star, delta, h);
   }
-  [[gnu::always_inline]] static double normal_dashpot(const Params&, const ContactScale& cs, const ContactHistory& h) {
-    return detail::hertz_type_normal_dashpot(cs, h);
+  template <class T>
+  [[gnu::always_inline]] static T normal_dashpot(const Params&, const ContactScale& cs, T, T s) {
+    return detail::hertz_type_normal_dashpot(cs, s);
   }
-  [[gnu::always_inline]] static Tangential tangential(const Params&, const PairMaterial& pm, const ContactScale& cs,
-                                                      const ContactHistory& h) {
-    return detail::hertz_type_tangential(pm, cs, h);
+  template <class T>
+  [[gnu::always_inline]] static TangentialOf<T> tangential(const Params&, const PairMaterial& pm,
+                                                           const ContactScale& cs, T a, T s) {
+    return detail::hertz_type_tangential(pm, cs, a, s);
   }
   static double energy(const Params& P, const PairMaterial&, double delta) {
     return detail::hertz_energy(P.R_star, P.E_star, delta);
@@ -170,12 +194,14 @@ struct DmtLaw {
   [[gnu::always_inline]] static double normal(const Params& P, const PairMaterial&, double delta, ContactHistory& h) {
     return detail::hertz_normal(P.R_star, P.E_star, delta, h) - P.F_po;
   }
-  [[gnu::always_inline]] static double normal_dashpot(const Params&, const ContactScale& cs, const ContactHistory& h) {
-    return detail::hertz_type_normal_dashpot(cs, h);
+  template <class T>
+  [[gnu::always_inline]] static T normal_dashpot(const Params&, const ContactScale& cs, T, T s) {
+    return detail::hertz_type_normal_dashpot(cs, s);
   }
-  [[gnu::always_inline]] static Tangential tangential(const Params&, const PairMaterial& pm, const ContactScale& cs,
-                                                      const ContactHistory& h) {
-    return detail::hertz_type_tangential(pm, cs, h);
+  template <class T>
+  [[gnu::always_inline]] static TangentialOf<T> tangential(const Params&, const PairMaterial& pm,
+                                                           const ContactScale& cs, T a, T s) {
+    return detail::hertz_type_tangential(pm, cs, a, s);
   }
   // Zero at the break (delta = 0): U = U_Hertz - F_po delta.
   static double energy(const Params& P, const PairMaterial&, double delta) {
@@ -192,12 +218,14 @@ struct LinearLaw {
     h.s = 0.0;
     return P.k_n * delta;
   }
-  [[gnu::always_inline]] static double normal_dashpot(const Params& P, const ContactScale&, const ContactHistory&) {
-    return P.c_n;
+  template <class T>
+  [[gnu::always_inline]] static T normal_dashpot(const Params& P, const ContactScale&, T, T) {
+    return splat<T>(P.c_n);
   }
-  [[gnu::always_inline]] static Tangential tangential(const Params& P, const PairMaterial&, const ContactScale&,
-                                                      const ContactHistory&) {
-    return Tangential{.k_t = P.k_t, .c_t = P.c_t};
+  template <class T>
+  [[gnu::always_inline]] static TangentialOf<T> tangential(const Params& P, const PairMaterial&, const ContactScale&,
+                                                           T, T) {
+    return TangentialOf<T>{.k_t = splat<T>(P.k_t), .c_t = splat<T>(P.c_t)};
   }
   static double energy(const Params& P, const PairMaterial&, double delta) {
     return delta > 0.0 ? 0.5 * P.k_n * delta * delta : 0.0;
@@ -224,13 +252,16 @@ struct AnyLaw {
                                               ContactHistory& h) {
     return with_law(P.kind, [&](auto law) { return decltype(law)::normal(decltype(law)::params(P), pm, delta, h); });
   }
-  [[gnu::always_inline]] static double normal_dashpot(const Params& P, const ContactScale& cs, const ContactHistory& h) {
-    return with_law(P.kind, [&](auto law) { return decltype(law)::normal_dashpot(decltype(law)::params(P), cs, h); });
-  }
-  [[gnu::always_inline]] static Tangential tangential(const Params& P, const PairMaterial& pm, const ContactScale& cs,
-                                                      const ContactHistory& h) {
+  template <class T>
+  [[gnu::always_inline]] static T normal_dashpot(const Params& P, const ContactScale& cs, T a, T s) {
     return with_law(P.kind,
-                    [&](auto law) { return decltype(law)::tangential(decltype(law)::params(P), pm, cs, h); });
+                    [&](auto law) { return decltype(law)::normal_dashpot(decltype(law)::params(P), cs, a, s); });
+  }
+  template <class T>
+  [[gnu::always_inline]] static TangentialOf<T> tangential(const Params& P, const PairMaterial& pm,
+                                                           const ContactScale& cs, T a, T s) {
+    return with_law(P.kind,
+                    [&](auto law) { return decltype(law)::tangential(decltype(law)::params(P), pm, cs, a, s); });
   }
   static double energy(const Params& P, const PairMaterial& pm, double delta) {
     return with_law(P.kind, [&](auto law) { return decltype(law)::energy(decltype(law)::params(P), pm, delta); });

@@ -16,7 +16,7 @@
 // order (the list's incidence table), so both give the same bits for any thread count.
 #include "dem_micro/engine/world.hpp"
 
-#include "dem_micro/contact/contact_kernel.hpp"
+#include "dem_micro/contact/contact_kernel_pairs.hpp"
 
 #include <Eigen/Geometry>
 
@@ -268,9 +268,9 @@ void World::throw_pair_error(std::size_t k, const StepContext& ctx) const {
   throw SimulationError(SimulationError::Kind::NonFinite, ctx.step, i, j, static_cast<int>(k), os.str());
 }
 
-// The two reductions of the pair loop (World::pair_forces). Serial: each owner's force and torque
-// are summed in registers and the partner's subtracted in place, pairs in ascending k, so every
-// particle's sum runs in ascending pair order. Threaded: each pair's wrench is stored, and
+// The two reductions of the pair loop (World::pair_forces). Serial: each pair's force and torque
+// are added to its owner's sums and subtracted from its partner's in place, pairs in ascending k,
+// so every particle's sum runs in ascending pair order. Threaded: each pair's wrench is stored, and
 // stage_reduce sums them per particle in that same order (the list's incidence table). Both give
 // the same bits.
 namespace {
@@ -322,24 +322,82 @@ void World::pair_forces(StepContext& ctx) {
     pair_state_[k] = pair_normal<Law>(x_[i], x_[j], r_[i], r_[j], mod.pm, mod.cs, list_.history[k], pair_n_[k],
                                       pair_delta_[k], pair_fne_[k]);
   };
-  // Stage 2 owner by owner (the list is sorted by owner): the rest of the law and the pair's
-  // wrench, reduced as Reduction says. Returns the first bad pair of the owner (np: none).
-  auto owner = [&](std::size_t i, double& max_delta) __attribute__((always_inline)) -> std::size_t {
-    const int kb = list_.offsets[i];
-    const int ke = list_.offsets[i + 1];
-    if (kb == ke) return np;
-    const Motion mi = motion_of(v_[i], w_[i], vp_[i], wp_[i]);
-    const double ri = r_[i];
-    // Serial: continue the sums of f_[i], t_[i] (pairs of earlier owners), ascending k per particle.
-    Real3 fi{};
-    Real3 ti{};
-    if constexpr (!Reduction::threaded) {
-      fi = real3(f_[i]);
-      ti = real3(t_[i]);
+  // Stage 2 in ascending pair order: the rest of the law and the pair's wrench, reduced as
+  // Reduction says. Serial: each pair's force and torque go straight into its two particles'
+  // sums, so every particle's sum runs in ascending pair order (as the threaded stage_reduce
+  // sums the stored wrenches). `commit` records pair k's wrench, checks it and reduces it; the
+  // first bad pair of a range is returned (np: none), or thrown at once on the serial path.
+  auto commit = [&](std::size_t k, const PairWrench& pw, double& max_delta, std::size_t& bad)
+                    __attribute__((always_inline)) {
+    pair_f_[k] = to_vec3(pw.f);
+    if (!(pw.delta <= frac * models_[u(pair_model_[k])].cs.R_star) || !wrench_finite(pw)) {
+      if constexpr (!Reduction::threaded) throw_pair_error(k, ctx);
+      bad = std::min(bad, k);
     }
+    if (pw.delta > max_delta) max_delta = pw.delta;
+    if constexpr (Reduction::threaded) {
+      pair_ti_[k] = to_vec3(pw.ti);
+      pair_tj_[k] = to_vec3(pw.tj);
+    } else {
+      const std::size_t i = u(list_.owner[k]);
+      const std::size_t j = u(list_.partner[k]);
+      add_to(f_[i], pw.f);
+      add_to(t_[i], pw.ti);
+      sub_from(f_[j], pw.f);
+      add_to(t_[j], pw.tj);
+    }
+  };
+  auto one = [&](std::size_t k) __attribute__((always_inline)) {
+    PairWrench pw;
+    pw.delta = pair_delta_[k];
+    if (pair_state_[k] == kActive) {
+      const std::size_t i = u(list_.owner[k]);
+      const std::size_t j = u(list_.partner[k]);
+      const PairModel& mod = models_[u(pair_model_[k])];
+      pair_finish<Law>(real3(pair_n_[k]), pw.delta, pair_fne_[k], motion_of(v_[i], w_[i], vp_[i], wp_[i]),
+                       motion_of(v_[j], w_[j], vp_[j], wp_[j]), r_[i], r_[j], mod.pm, mod.cs, dt, list_.history[k],
+                       pw);
+    }
+    return pw;
+  };
+  // Two active pairs k, k + 1 of one pair model, one per lane (contact_kernel_pairs.hpp: the
+  // operations of pair_finish per lane, so the same bits).
+  auto two = [&](std::size_t k, PairWrench& p0, PairWrench& p1) __attribute__((always_inline)) {
+    const std::size_t i0 = u(list_.owner[k]);
+    const std::size_t i1 = u(list_.owner[k + 1]);
+    const std::size_t j0 = u(list_.partner[k]);
+    const std::size_t j1 = u(list_.partner[k + 1]);
+    const PairModel& mod = models_[u(pair_model_[k])];
+    ContactHistory& h0 = list_.history[k];
+    ContactHistory& h1 = list_.history[k + 1];
+    const Lanes2 delta{pair_delta_[k], pair_delta_[k + 1]};
+    const Lanes2 li = Lanes2{r_[i0], r_[i1]} - 0.5 * delta;
+    const Lanes2 lj = Lanes2{r_[j0], r_[j1]} - 0.5 * delta;
+    // v_rel = (v_j + w_j x r_j) - (v_i + w_i x r_i) with r_i = l_i n, r_j = -l_j n.
+    const PairMotionx2 kin{.dv = real3x2(v_[j0], v_[j1]) - real3x2(v_[i0], v_[i1]),
+                           .wsum = lj * real3x2(w_[j0], w_[j1]) + li * real3x2(w_[i0], w_[i1]),
+                           .w_rel = {}};
+    const Real3x2 wp_i = real3x2(wp_[i0], wp_[i1]);
+    const Real3x2 wp_j = real3x2(wp_[j0], wp_[j1]);
+    const PairMotionx2 damp{.dv = real3x2(vp_[j0], vp_[j1]) - real3x2(vp_[i0], vp_[i1]),
+                            .wsum = lj * wp_j + li * wp_i,
+                            .w_rel = wp_i - wp_j};
+    const Real3x2 nv = real3x2(pair_n_[k], pair_n_[k + 1]);
+    const PairForcesx2 law = contact_finish_x2<Law>(
+        mod.pm, mod.cs, nv, Lanes2{pair_fne_[k], pair_fne_[k + 1]}, Lanes2{h0.a, h1.a}, Lanes2{h0.s, h1.s},
+        real3x2(h0.xi, h1.xi), kin, damp, dt);
+    store_lanes(law.xi, h0.xi, h1.xi);
+    const Real3x2 nxf = cross(nv, law.force_on_i);
+    store_lanes(law.force_on_i, p0.f, p1.f);
+    store_lanes(li * nxf + law.rolling_torque_on_i, p0.ti, p1.ti);
+    store_lanes(lj * nxf - law.rolling_torque_on_i, p0.tj, p1.tj);
+    p0.delta = delta[0];
+    p1.delta = delta[1];
+  };
+  auto pairs_in = [&](std::size_t kb, std::size_t ke, double& max_delta) -> std::size_t {
     std::size_t bad = np;
-    for (int kk = kb; kk < ke; ++kk) {
-      const auto k = static_cast<std::size_t>(kk);
+    std::size_t k = kb;
+    while (k < ke) {
       const std::uint8_t state = pair_state_[k];
       if (state == kApart) {
         pair_f_[k].setZero();
@@ -347,35 +405,20 @@ void World::pair_forces(StepContext& ctx) {
           pair_ti_[k].setZero();
           pair_tj_[k].setZero();
         }
+        ++k;
         continue;
       }
-      const std::size_t j = u(list_.partner[k]);
-      const PairModel& mod = models_[u(pair_model_[k])];
-      PairWrench pw;
-      pw.delta = pair_delta_[k];
-      if (state == kActive) {
-        pair_finish<Law>(real3(pair_n_[k]), pw.delta, pair_fne_[k], mi, motion_of(v_[j], w_[j], vp_[j], wp_[j]), ri,
-                         r_[j], mod.pm, mod.cs, dt, list_.history[k], pw);
+      if (state == kActive && k + 1 < ke && pair_state_[k + 1] == kActive && pair_model_[k + 1] == pair_model_[k]) {
+        PairWrench p0;
+        PairWrench p1;
+        two(k, p0, p1);
+        commit(k, p0, max_delta, bad);
+        commit(k + 1, p1, max_delta, bad);
+        k += 2;
+        continue;
       }
-      pair_f_[k] = to_vec3(pw.f);
-      if (!(pw.delta <= frac * mod.cs.R_star) || !wrench_finite(pw)) {
-        if constexpr (!Reduction::threaded) throw_pair_error(k, ctx);
-        bad = std::min(bad, k);
-      }
-      if (pw.delta > max_delta) max_delta = pw.delta;
-      if constexpr (Reduction::threaded) {
-        pair_ti_[k] = to_vec3(pw.ti);
-        pair_tj_[k] = to_vec3(pw.tj);
-      } else {
-        fi = fi + pw.f;
-        ti = ti + pw.ti;
-        sub_from(f_[j], pw.f);
-        add_to(t_[j], pw.tj);
-      }
-    }
-    if constexpr (!Reduction::threaded) {
-      f_[i] = to_vec3(fi);
-      t_[i] = to_vec3(ti);
+      commit(k, one(k), max_delta, bad);
+      ++k;
     }
     return bad;
   };
@@ -386,15 +429,20 @@ void World::pair_forces(StepContext& ctx) {
       f_[p].setZero();
       t_[p].setZero();
     }
-    for (std::size_t i = 0; i < n; ++i) owner(i, max_delta);
+    pairs_in(0, np, max_delta);
   } else {
+    // Blocks of pairs (each wrench is stored, so any split gives the same bits).
+    constexpr std::size_t kBlock = 256;
+    const std::size_t n_blocks = (np + kBlock - 1) / kBlock;
     std::size_t bad = np;
 #pragma omp parallel num_threads(ctx.threads)
     {
 #pragma omp for schedule(static)
       for (std::size_t k = 0; k < np; ++k) normal(k);
 #pragma omp for schedule(static) reduction(max : max_delta) reduction(min : bad)
-      for (std::size_t i = 0; i < n; ++i) bad = std::min(bad, owner(i, max_delta));
+      for (std::size_t b = 0; b < n_blocks; ++b) {
+        bad = std::min(bad, pairs_in(b * kBlock, std::min(np, (b + 1) * kBlock), max_delta));
+      }
     }
     if (bad < np) throw_pair_error(bad, ctx);
   }
