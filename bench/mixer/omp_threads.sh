@@ -15,8 +15,8 @@
 #
 # Usage: bench/mixer/omp_threads.sh
 # Environment: BUILD_DIR (default build-bench), ADMIX (a binary to use instead of building one), OUT_DIR (default /tmp/admix_mixer_omp), REPS (3),
-#              SCALE (1), THREADS (the second thread count, default 2), BEFORE (an earlier admix), MIX_TIME and
-#              SETTLE_TIME (override the config's, e.g. "0.1 ms").
+#              SCALE (1), THREADS (the second thread count, default 2), BEFORE (an earlier admix), MIX_TIME,
+#              SETTLE_TIME and SAMPLE_INTERVAL (override the config's, e.g. '"0.1 ms"').
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -36,6 +36,7 @@ fi
 SET=(--set "carrier.count=$((100 * SCALE))" --set "load.agglomerates=$((500 * SCALE))")
 [ -n "${MIX_TIME:-}" ] && SET+=(--set "mixer.mix_time=$MIX_TIME")
 [ -n "${SETTLE_TIME:-}" ] && SET+=(--set "mixer.settle_time=$SETTLE_TIME")
+[ -n "${SAMPLE_INTERVAL:-}" ] && SET+=(--set "mixer.sample_interval=$SAMPLE_INTERVAL")
 json_field() { $PY -c "import json,sys; print(json.loads(open(sys.argv[1]).read().strip().splitlines()[-1])[sys.argv[2]])" "$1" "$2"; }
 
 echo "nproc $(nproc) load $(cut -d' ' -f1-3 /proc/loadavg)"
