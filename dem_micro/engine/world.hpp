@@ -449,6 +449,11 @@ class World {
   // wrenches for the threaded path), world_step.cpp.
   template <class Law, class Reduction>
   void pair_forces(StepContext& ctx);
+  // The same loop compiled for AVX2 (x86-64, chosen at run time; the same bits, world_step.cpp).
+  template <class Law, class Reduction>
+  void pair_forces_avx2(StepContext& ctx);
+  template <class Law, class Reduction>
+  void pair_forces_body(StepContext& ctx);
   void stage_reduce(StepContext& ctx);
   void stage_integrate_first(StepContext& ctx);
   void stage_integrate_second(const StepContext& ctx);

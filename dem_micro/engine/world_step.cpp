@@ -280,6 +280,19 @@ struct SerialSum {
 struct ThreadedStore {
   static constexpr bool threaded = true;
 };
+
+// The pair loop is also compiled for AVX2 (pair_forces_avx2) and chosen at run time where the
+// processor has it: three-operand instructions without the register copies of SSE2, and no FMA
+// (not asked for), so each operation and its rounding are those of the SSE2 loop: the same bits.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__AVX2__)
+#define ADMIX_PAIR_LOOP_AVX2 1
+bool cpu_has_avx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
+#else
+#define ADMIX_PAIR_LOOP_AVX2 0
+#endif
 }  // namespace
 
 void World::stage_contact_forces(StepContext& ctx) {
@@ -293,6 +306,16 @@ void World::stage_contact_forces(StepContext& ctx) {
   // The pair loop compiled for the one law of the listed pairs, or for AnyLaw where they mix.
   auto run = [&](auto law) {
     using Law = decltype(law);
+#if ADMIX_PAIR_LOOP_AVX2
+    if (cpu_has_avx2()) {
+      if (ctx.parallel) {
+        pair_forces_avx2<Law, ThreadedStore>(ctx);
+      } else {
+        pair_forces_avx2<Law, SerialSum>(ctx);
+      }
+      return;
+    }
+#endif
     if (ctx.parallel) {
       pair_forces<Law, ThreadedStore>(ctx);
     } else {
@@ -308,6 +331,18 @@ void World::stage_contact_forces(StepContext& ctx) {
 
 template <class Law, class Reduction>
 void World::pair_forces(StepContext& ctx) {
+  pair_forces_body<Law, Reduction>(ctx);
+}
+
+#if ADMIX_PAIR_LOOP_AVX2
+template <class Law, class Reduction>
+[[gnu::target("avx2")]] void World::pair_forces_avx2(StepContext& ctx) {
+  pair_forces_body<Law, Reduction>(ctx);
+}
+#endif
+
+template <class Law, class Reduction>
+[[gnu::always_inline]] inline void World::pair_forces_body(StepContext& ctx) {
   const std::size_t np = list_.size();
   const std::size_t n = x_.size();
   const double dt = ctx.dt;
