@@ -49,6 +49,7 @@ void write_agglomerate(H5Writer& w, const dem::Agglomerate& a, const std::string
   dem::Species s = a.primary;
   for (const char* name : kPrimaryReals) w.write(group + "/primary/" + name, *primary_field(s, name));
   w.write(group + "/primary/name", a.primary.name);
+  w.write(group + "/primary/contact_law", std::string(dem::contact_law_name(a.primary.contact_law)));
   w.write(group + "/n_particles", std::int64_t{a.n_particles});
   w.write(group + "/n_contacts", a.n_contacts);
   w.write(group + "/steps", a.steps);
@@ -97,6 +98,15 @@ dem::Agglomerate read_agglomerate(const std::filesystem::path& file, const std::
       *primary_field(a.primary, name) = v.front();
     }
     a.primary.name = r.read_string(group + "/primary/name");
+    // Files written before the law was stored were built with JKR, the only law then.
+    if (r.exists(group + "/primary/contact_law")) {
+      const std::string law = r.read_string(group + "/primary/contact_law");
+      try {
+        a.primary.contact_law = dem::contact_law_from_name(law);
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument(fmt::format("{}: primary/contact_law: {}", where, e.what()));
+      }
+    }
     a.placement = r.attribute_string(group, "placement");
     a.seed = static_cast<std::uint64_t>(r.attribute_int(group, "seed"));
     a.converged = r.attribute_int(group, "converged") != 0;

@@ -10,7 +10,8 @@
 //               this list a reload would drop them
 //     initial_radius_of_gyration_m  double (version 2): of the placed gas
 //     primary/{radius, density, youngs_modulus, poisson_ratio, restitution, sliding_friction,
-//              rolling_friction, work_of_adhesion}           scalars, SI; primary/name string
+//              rolling_friction, work_of_adhesion}           scalars, SI; primary/name string;
+//     primary/contact_law string (jkr, dmt, hertz_mindlin, linear; absent in older files: jkr)
 //     n_particles, n_contacts, steps  int64     radius_of_gyration_m, packing_fraction,
 //     coordination_number, outer_radius_m, kinetic_energy_J  double
 // The same primaries also go to /particles/agglomerate (H5MD, one frame) for ParaView export.

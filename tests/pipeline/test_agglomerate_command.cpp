@@ -2,7 +2,8 @@
 // `admix agglomerate` end to end: a loose agglomerate asked for by its packing fraction is built
 // to within the stated 10 %, stored with its attached contacts (version 2 of the layout) and read
 // back with the same contact list, which the engine re-attaches in full (stretched necks
-// included); a target below the starting packing is refused as located bad input.
+// included), with the primaries' contact law; a target below the starting packing is refused as
+// located bad input.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -45,6 +46,17 @@ TEST(AgglomerateCommand, LooseTargetIsStoredWithItsContacts) {
   for (const auto& x : a.positions) w.add_sphere(dem::SphereDef{.position = x});
   dem::attach_contacts(w, a);
   EXPECT_EQ(w.n_touching(), a.contacts.size());
+}
+
+// The primaries' contact law goes into the file and comes back (a run reading the file uses it);
+// a file without it (written before the law was stored) reads as JKR, the only law then.
+TEST(AgglomerateCommand, ContactLawOfThePrimariesIsStored) {
+  const fs::path out = test_support::scratch_file("agglomerate", "dmt.h5");
+  run_json(make_agglomerate_command(), kAgglomerate, out, {"agglomerate.n_primaries=12", "primary.contact_law=\"dmt\""});
+  EXPECT_EQ(io::read_agglomerate(out).primary.contact_law, dem::ContactLawKind::Dmt);
+  const fs::path jkr = test_support::scratch_file("agglomerate", "jkr.h5");
+  run_json(make_agglomerate_command(), kAgglomerate, jkr, {"agglomerate.n_primaries=12"});
+  EXPECT_EQ(io::read_agglomerate(jkr).primary.contact_law, dem::ContactLawKind::Jkr);
 }
 
 TEST(AgglomerateCommand, TargetBelowTheStartIsLocatedBadInput) {
