@@ -146,7 +146,22 @@ template <class T>
 
 }  // namespace detail
 
-struct JkrLaw {
+// The dashpots and the tangential spring that JKR, Hertz-Mindlin and DMT share (the laws differ
+// in the normal elastic force only); a law with parameters P inherits them.
+template <class P>
+struct HertzTypeDissipation {
+  template <class T>
+  [[gnu::always_inline]] static T normal_dashpot(const P&, const ContactScale& cs, T, T s) {
+    return detail::hertz_type_normal_dashpot(cs, s);
+  }
+  template <class T>
+  [[gnu::always_inline]] static TangentialOf<T> tangential(const P&, const PairMaterial& pm, const ContactScale& cs,
+                                                           T a, T s) {
+    return detail::hertz_type_tangential(pm, cs, a, s);
+  }
+};
+
+struct JkrLaw : HertzTypeDissipation<JkrScale> {
   using Params = JkrScale;
   [[gnu::always_inline]] static const Params& params(const LawParams& lp) { return lp.jkr; }
   [[gnu::always_inline]] static double normal(const Params& P, const PairMaterial& pm, double delta,
@@ -156,52 +171,25 @@ struct JkrLaw {
     h.s = jp.sqrt_a;
     return jp.F_ne;
   }
-  template <class T>
-  [[gnu::always_inline]] static T normal_dashpot(const Params&, const ContactScale& cs, T, T s) {
-    return detail::hertz_type_normal_dashpot(cs, s);
-  }
-  template <class T>
-  [[gnu::always_inline]] static TangentialOf<T> tangential(const Params&, const PairMaterial& pm,
-                                                           const ContactScale& cs, T a, T s) {
-    return detail::hertz_type_tangential(pm, cs, a, s);
-  }
   static double energy(const Params& P, const PairMaterial& pm, double delta) { return jkr_energy(pm, P, delta); }
 };
 
-struct HertzLaw {
+struct HertzLaw : HertzTypeDissipation<HertzParams> {
   using Params = HertzParams;
   [[gnu::always_inline]] static const Params& params(const LawParams& lp) { return lp.hertz; }
   [[gnu::always_inline]] static double normal(const Params& P, const PairMaterial&, double delta, ContactHistory& h) {
     return detail::hertz_normal(P.R_star, P.E_star, delta, h);
-  }
-  template <class T>
-  [[gnu::always_inline]] static T normal_dashpot(const Params&, const ContactScale& cs, T, T s) {
-    return detail::hertz_type_normal_dashpot(cs, s);
-  }
-  template <class T>
-  [[gnu::always_inline]] static TangentialOf<T> tangential(const Params&, const PairMaterial& pm,
-                                                           const ContactScale& cs, T a, T s) {
-    return detail::hertz_type_tangential(pm, cs, a, s);
   }
   static double energy(const Params& P, const PairMaterial&, double delta) {
     return detail::hertz_energy(P.R_star, P.E_star, delta);
   }
 };
 
-struct DmtLaw {
+struct DmtLaw : HertzTypeDissipation<DmtParams> {
   using Params = DmtParams;
   [[gnu::always_inline]] static const Params& params(const LawParams& lp) { return lp.dmt; }
   [[gnu::always_inline]] static double normal(const Params& P, const PairMaterial&, double delta, ContactHistory& h) {
     return detail::hertz_normal(P.R_star, P.E_star, delta, h) - P.F_po;
-  }
-  template <class T>
-  [[gnu::always_inline]] static T normal_dashpot(const Params&, const ContactScale& cs, T, T s) {
-    return detail::hertz_type_normal_dashpot(cs, s);
-  }
-  template <class T>
-  [[gnu::always_inline]] static TangentialOf<T> tangential(const Params&, const PairMaterial& pm,
-                                                           const ContactScale& cs, T a, T s) {
-    return detail::hertz_type_tangential(pm, cs, a, s);
   }
   // Zero at the break (delta = 0): U = U_Hertz - F_po delta.
   static double energy(const Params& P, const PairMaterial&, double delta) {
