@@ -60,12 +60,8 @@ void write_metrics(io::H5Writer& w, const std::string& g, const dem::UnitMetrics
 }
 
 void append_frame(io::H5Writer& w, const std::string& group, const dem::ParticleState& s, const dem::DispersionDef& d) {
-  io::ParticleFrame f;
-  f.step = s.step;
-  f.time = s.time;
+  io::ParticleFrame f = io::motion_frame(s);
   for (std::size_t k = 0; k < s.position.size(); ++k) {
-    f.position.insert(f.position.end(), {s.position[k][0], s.position[k][1], s.position[k][2]});
-    f.velocity.insert(f.velocity.end(), {s.velocity[k][0], s.velocity[k][1], s.velocity[k][2]});
     const int id = static_cast<int>(k);
     const bool is_drug = id < d.n_drug;
     f.radius.push_back(is_drug ? d.drug.radius : (d.body ? d.body->radii[k - static_cast<std::size_t>(d.n_drug)]

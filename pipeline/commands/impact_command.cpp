@@ -191,13 +191,7 @@ void write_snapshots(io::H5Writer& w, const dem::ImpactOutcome& o, int impact, c
   std::vector<double> carrier_radii{def.target.radius};
   if (!def.carriers.empty()) carrier_radii = def.carriers[static_cast<std::size_t>(o.carrier_index)].radii;
   for (const auto& s : o.snapshots) {
-    io::ParticleFrame f;
-    f.step = s.step;
-    f.time = s.time;
-    for (std::size_t k = 0; k < s.position.size(); ++k) {
-      f.position.insert(f.position.end(), {s.position[k][0], s.position[k][1], s.position[k][2]});
-      f.velocity.insert(f.velocity.end(), {s.velocity[k][0], s.velocity[k][1], s.velocity[k][2]});
-    }
+    io::ParticleFrame f = io::motion_frame(s);
     f.radius = agg.radii;
     f.radius.insert(f.radius.end(), carrier_radii.begin(), carrier_radii.end());
     f.species.assign(n, 0);

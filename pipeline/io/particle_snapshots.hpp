@@ -28,6 +28,20 @@ struct ParticleFrame {
   std::vector<std::int64_t> id;       // N
 };
 
+// The step, time, positions and velocities of a frame from a scene's snapshot (a type with step,
+// time and position / velocity sequences of 3-vectors); radius, species and id are the caller's.
+template <class Snapshot>
+ParticleFrame motion_frame(const Snapshot& s) {
+  ParticleFrame f;
+  f.step = s.step;
+  f.time = s.time;
+  f.position.reserve(3 * s.position.size());
+  f.velocity.reserve(3 * s.velocity.size());
+  for (const auto& x : s.position) f.position.insert(f.position.end(), {x[0], x[1], x[2]});
+  for (const auto& v : s.velocity) f.velocity.insert(f.velocity.end(), {v[0], v[1], v[2]});
+  return f;
+}
+
 // Appends a frame; the first frame of a group also writes radius, species and id.
 void append_particle_frame(H5Writer& w, const std::string& group, const ParticleFrame& f);
 
