@@ -126,6 +126,21 @@ inline bool wrench_finite(const PairWrench& w) { return std::isfinite(w.f.x + w.
   return rho2 > lim * lim;
 }
 
+// A wall at rest this step (a static plate, a moving wall before its start time) has zero surface
+// velocity and spin: every term of its power is +-0.
+bool wall_at_rest(const WallState& ws) { return (ws.velocity.array() == 0.0).all() && (ws.omega.array() == 0.0).all(); }
+
+// The begin or end event of particle p's contact with wall wi. The normal speed is that of the
+// centre against the wall's surface at the contact point (the sphere's spin moves its surface
+// tangentially only).
+ContactEvent wall_event(const WallDef& w, const WallState& ws, const Vec3& x, double r, const Vec3& v,
+                        std::int64_t step, std::size_t p, std::size_t wi, bool begin) {
+  const WallGap gap = wall_gap(w, ws, x, r);
+  const Vec3 c = x + (r - 0.5 * std::max(gap.delta, -r)) * gap.n;
+  const double vn = (v - ws.surface_velocity(c)).dot(gap.n);
+  return ContactEvent{step, static_cast<int>(p), -1 - static_cast<int>(wi), begin, vn};
+}
+
 }  // namespace
 
 StepContext World::make_context() const {
@@ -485,9 +500,9 @@ template <class Law, class Reduction>
 }
 
 void World::wall_forces(std::size_t p, StepContext& ctx, double& max_delta) {
+  if (flags_[p] & (kFrozen | kRemoved)) return;
   for (std::size_t wi = 0; wi < def_.walls.size(); ++wi) {
     ContactHistory& h = wall_hist_[wi][p];
-    if (flags_[p] & (kFrozen | kRemoved)) continue;
     const WallState& ws = wall_now_[wi];
     if (wall_clearly_apart(def_.walls[wi], ws, x_[p], r_[p]) && !h.touching) continue;
     const WallGap g = wall_gap(def_.walls[wi], ws, x_[p], r_[p]);
@@ -561,21 +576,14 @@ void World::record_wall_events_and_work(const StepContext& ctx, bool advance) {
         if (t == prev[p]) continue;
         prev[p] = t;
         if (!track_[p]) continue;
-        const WallState& ws = wall_now_[wi];
-        const WallGap g = wall_gap(def_.walls[wi], ws, x_[p], r_[p]);
-        const Vec3 c = x_[p] + (r_[p] - 0.5 * std::max(g.delta, -r_[p])) * g.n;
-        const double vn = (v_[p] - ws.surface_velocity(c)).dot(g.n);
-        events_.push_back(ContactEvent{ctx.step, static_cast<int>(p), -1 - static_cast<int>(wi), t != 0, vn});
+        events_.push_back(wall_event(def_.walls[wi], wall_now_[wi], x_[p], r_[p], v_[p], ctx.step, p, wi, t != 0));
       }
     }
   }
   if (!moving_walls_ || !advance) return;
   for (std::size_t wi = 0; wi < nw; ++wi) {
-    // A wall at rest this step (a static plate, a moving wall before its start time) has zero
-    // surface velocity and spin, so every term of its power is +-0 and its work, which starts
-    // at +0, stays +0: skipping the sum gives the same bits.
-    const WallState& ws = wall_now_[wi];
-    if ((ws.velocity.array() == 0.0).all() && (ws.omega.array() == 0.0).all()) continue;
+    // A wall at rest: its work, which starts at +0, stays +0, so skipping the sum gives the same bits.
+    if (wall_at_rest(wall_now_[wi])) continue;
     double power = 0.0;
     const std::vector<double>& pw = wall_power_[wi];
     for (std::size_t p = 0; p < n; ++p) {
@@ -584,12 +592,6 @@ void World::record_wall_events_and_work(const StepContext& ctx, bool advance) {
     wall_work_[wi] += power * ctx.dt;
   }
 }
-
-// A wall at rest this step (a static plate, a moving wall before its start time) has zero surface
-// velocity and spin: every term of its power is +-0.
-namespace {
-bool wall_at_rest(const WallState& ws) { return (ws.velocity.array() == 0.0).all() && (ws.omega.array() == 0.0).all(); }
-}  // namespace
 
 void World::stage_reduce(StepContext& ctx) {
   const std::size_t n = x_.size();
@@ -709,11 +711,7 @@ void World::reduce_range(std::size_t lo, std::size_t hi, StepContext& ctx, doubl
       if (tc == wv.prev[p]) continue;
       wv.prev[p] = tc;
       if (!track[p]) continue;
-      const WallState& ws = wall_now_[wi];
-      const WallGap gap = wall_gap(def_.walls[wi], ws, x_[p], r_[p]);
-      const Vec3 c = x_[p] + (r_[p] - 0.5 * std::max(gap.delta, -r_[p])) * gap.n;
-      const double vn = (v_[p] - ws.surface_velocity(c)).dot(gap.n);
-      s.wall_events[wi].push_back(ContactEvent{ctx.step, static_cast<int>(p), -1 - static_cast<int>(wi), tc != 0, vn});
+      s.wall_events[wi].push_back(wall_event(def_.walls[wi], wall_now_[wi], x_[p], r_[p], v_[p], ctx.step, p, wi, tc != 0));
     }
     if (!events) continue;
     // As record_pair_events, for the pairs p owns.

@@ -27,12 +27,6 @@ struct MergeArgs {
   std::vector<fs::path> shards;
 };
 
-std::string joined(const std::vector<std::string>& v, const char* sep) {
-  std::string s;
-  for (const auto& x : v) s += (s.empty() ? "" : sep) + x;
-  return s;
-}
-
 int run_merge(const MergeArgs& a, const CommonOptions& opts) {
   std::vector<std::string> problems;
   std::vector<ShardHeader> headers;
@@ -72,10 +66,10 @@ int run_merge(const MergeArgs& a, const CommonOptions& opts) {
         if (!seen.count(i)) missing.push_back(fmt::format("{}/{}", i, ref.shard.count));
       if (!missing.empty())
         problems.push_back(fmt::format("missing shard{} {} of the sweep of {} (given: {} of {})", missing.size() == 1 ? "" : "s",
-                                       joined(missing, ", "), ref.config_source, seen.size(), ref.shard.count));
+                                       fmt::join(missing, ", "), ref.config_source, seen.size(), ref.shard.count));
     }
   }
-  if (!problems.empty()) throw std::invalid_argument(joined(problems, "\nerror: "));
+  if (!problems.empty()) throw std::invalid_argument(fmt::format("{}", fmt::join(problems, "\nerror: ")));
 
   const ShardHeader& ref = headers.front();
   const Command* cmd = find_command(ref.command);

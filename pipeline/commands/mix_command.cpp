@@ -537,9 +537,11 @@ int run_mix_command(const config::Config& cfg, const CommonOptions& opts) {
   w.write("/mix/summary/final_free_fraction", last.free_fraction);
   w.write("/mix/summary/regime", r.regime);
   w.write("/mix/summary/plateau_reached", static_cast<std::int64_t>(r.plateau.reached ? 1 : 0));
+  const dem::PlateauRules pr;
   w.attribute("/mix/summary/plateau_reached", "meaning",
-              std::string("1 when M and the free drug fraction stayed within 0.05 and 0.02 of their final-window means "
-                          "over at least the last 40 % of the samples (the blend has settled)"));
+              fmt::format("1 when M and the free drug fraction stayed within {:g} and {:g} of their final-window means "
+                          "over at least the last {:g} % of the samples (the blend has settled)",
+                          pr.mixing_index_tol, pr.free_fraction_tol, 100.0 * pr.hold_fraction));
   w.write("/mix/summary/plateau_since_s", r.plateau.since_s);
   w.write("/mix/summary/stokes_number", r.st);
   w.write("/mix/summary/lambda", r.lambda);
