@@ -12,10 +12,13 @@
 # each thread count (earlier 1, this 1, earlier 2, this 2; the order reversed every other round),
 # and the table gives both builds' rates, their speed-ups, and whether the two builds end in the
 # same positions.
+# With PAIRED=1, each round also runs two one-thread runs of ADMIX at the same moment (independent
+# processes, no synchronisation): their summed rate over the round's one-thread rate is what this
+# machine gives two independent jobs of this scene, the ceiling for the threads' speed-up.
 #
 # Usage: bench/mixer/omp_threads.sh
 # Environment: BUILD_DIR (default build-bench), ADMIX (a binary to use instead of building one), OUT_DIR (default /tmp/admix_mixer_omp), REPS (3),
-#              SCALE (1), THREADS (the second thread count, default 2), BEFORE (an earlier admix), MIX_TIME,
+#              SCALE (1), THREADS (the second thread count, default 2), BEFORE (an earlier admix), PAIRED (0), MIX_TIME,
 #              SETTLE_TIME and SAMPLE_INTERVAL (override the config's, e.g. '"0.1 ms"').
 set -euo pipefail
 
@@ -26,6 +29,7 @@ REPS="${REPS:-3}"
 SCALE="${SCALE:-1}"
 THREADS="${THREADS:-2}"
 BEFORE="${BEFORE:-}"
+PAIRED="${PAIRED:-0}"
 PY=/usr/bin/python3
 mkdir -p "$OUT_DIR"
 ADMIX="${ADMIX:-}"
@@ -44,6 +48,7 @@ builds=(this)
 [ -n "$BEFORE" ] && builds=(before this)
 RATES="$OUT_DIR/rates.txt"
 : > "$RATES"
+: > "$OUT_DIR/paired.txt"
 for rep in $(seq "$REPS"); do
   runs=()
   for t in 1 "$THREADS"; do for b in "${builds[@]}"; do runs+=("$b:$t"); done; done
@@ -63,11 +68,23 @@ for rep in $(seq "$REPS"); do
       "$(json_field "$OUT_DIR/omp_$tag.json" steps) steps, M $(json_field "$OUT_DIR/omp_$tag.json" final_mixing_index)," \
       "CPU $cpu, load $(cut -d' ' -f1 /proc/loadavg)"
   done
+  if [ "$PAIRED" = 1 ]; then
+    for k in a b; do
+      ( cd "$OUT_DIR" && "$ADMIX" mix "$ROOT/configs/bench/mixer_omp.toml" --threads 1 --json -q \
+          "${SET[@]}" -o "$OUT_DIR/omp_paired_$k.h5" > "$OUT_DIR/omp_paired_$k.json" ) &
+    done
+    wait
+    ra=$(json_field "$OUT_DIR/omp_paired_a.json" particle_steps_per_s)
+    rb=$(json_field "$OUT_DIR/omp_paired_b.json" particle_steps_per_s)
+    echo "$rep paired 1 $ra $rb" >> "$OUT_DIR/paired.txt"
+    echo "   round $rep, two one-thread runs at once: $ra and $rb particle-steps/s, load $(cut -d' ' -f1 /proc/loadavg)"
+  fi
 done
 echo "load $(cut -d' ' -f1-3 /proc/loadavg)"
-$PY - "$RATES" "$THREADS" << 'PYEOF'
+$PY - "$RATES" "$THREADS" "$OUT_DIR/paired.txt" << 'PYEOF'
 import collections, statistics, sys
 rows = [l.split() for l in open(sys.argv[1]) if l.strip()]
+paired = [l.split() for l in open(sys.argv[3]) if l.strip()]
 T = sys.argv[2]
 rate = collections.defaultdict(dict)
 cpu = collections.defaultdict(dict)
@@ -96,6 +113,11 @@ for b in builds:
 if len(builds) == 2:
     print(f"this against before (medians): 1 thread {med['this'][0] / med['before'][0]:.3f}x, "
           f"{T} threads {med['this'][1] / med['before'][1]:.3f}x")
+if paired:
+    # Two independent one-thread runs at once: their summed rate over the round's one-thread run.
+    ratios = [(float(a) + float(b)) / rate[("this", "1")][int(rep)] for rep, _, _, a, b in paired]
+    print("two one-thread runs at once, summed rate / one run alone: rounds " +
+          ", ".join(f"{x:.2f}" for x in ratios) + f"; median {statistics.median(ratios):.2f}")
 PYEOF
 $PY - "$OUT_DIR" "$THREADS" "${builds[@]}" << 'PYEOF'
 import h5py, numpy as np, sys

@@ -413,8 +413,8 @@ class World {
     }
     static constexpr double kInf = std::numeric_limits<double>::infinity();
   };
-  // What one thread of the parallel reduce collects over its range of particles, in particle
-  // order (stage_reduce); aligned so that two threads' vectors never share a cache line.
+  // What one range of the threaded step collects (pair events in the pair loop, the rest in the
+  // reduce), in pair and particle order; aligned so that two ranges' vectors never share a cache line.
   struct alignas(64) ThreadScratch {
     std::vector<ContactEvent> pair_events;
     std::vector<std::vector<ContactEvent>> wall_events;  // per wall
@@ -475,10 +475,11 @@ class World {
     if (def_.options.contact_events || (moving_walls_ && advance)) record_wall_events_and_work(ctx, advance);
   }
   void record_pair_events(const StepContext& ctx);
+  void collect_pair_events(std::size_t kb, std::size_t ke, const StepContext& ctx, std::vector<ContactEvent>& out);
   void record_wall_events_and_work(const StepContext& ctx, bool advance);
   void size_wall_touch_prev();
-  // The parallel reduce of particles [lo, hi) by one thread (world_step.cpp), and the wall work
-  // summed from what its threads collected.
+  // The parallel reduce of particles [lo, hi), one range of plan_ (world_step.cpp), and the wall
+  // work summed from what the ranges collected.
   void reduce_range(std::size_t lo, std::size_t hi, StepContext& ctx, double& max_delta, ThreadScratch& s);
   void add_wall_work_parallel(const StepContext& ctx);
   // Forces evaluated outside a step (initial state, evaluate_forces) see the velocities of now.
@@ -567,7 +568,23 @@ class World {
   // Per thread of the parallel reduce: its events and, per wall, its particles with a nonzero
   // wall power, each in particle order over the thread's range (merged in thread order).
   std::vector<ThreadScratch> scratch_;
-  std::size_t scratch_used_ = 0;  // threads of the last parallel reduce
+  std::size_t scratch_used_ = 0;  // ranges of the last parallel reduce
+  // The split of the threaded step (world_step.cpp, plan_threads), made again after each rebuild:
+  // range r holds particles [first[r], first[r+1]) and evaluates the pairs they own. A particle
+  // with a pair evaluated in another range ("late") is summed from stored wrenches after the pair
+  // loop; every other particle's sum is added in place by its own range.
+  struct ThreadPlan {
+    std::vector<std::size_t> first;  // ranges + 1 particle bounds
+    std::vector<std::uint8_t> late;  // per particle
+    std::vector<std::uint8_t> mode;  // per pair: kSumOwner | kSumPartner | kStoreWrench
+    std::size_t n_particles = 0;
+    std::size_t n_pairs = 0;
+    bool stale = true;
+    [[nodiscard]] std::size_t ranges() const { return first.empty() ? 0 : first.size() - 1; }
+  };
+  static constexpr std::uint8_t kSumOwner = 1, kSumPartner = 2, kStoreWrench = 4;
+  void plan_threads(const StepContext& ctx);
+  ThreadPlan plan_;
   bool moving_walls_ = false;
 
   std::vector<RemovedParticle> removed_;

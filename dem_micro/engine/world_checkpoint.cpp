@@ -203,6 +203,7 @@ void World::load_state(std::span<const std::uint8_t> bytes) {
     pair_ti_.assign(np, Vec3::Zero());
     pair_tj_.assign(np, Vec3::Zero());
   }
+  plan_.stale = true;
   if (def_.options.contact_events) {
     pair_touch_prev_.resize(np);
     for (std::size_t q = 0; q < np; ++q) pair_touch_prev_[q] = list_.history[q].touching ? 1 : 0;

@@ -12,8 +12,11 @@
 // that prescribes the motion) is taken as the velocity of the step: its dashpots see v(t+dt/2).
 //
 // Determinism: the serial path adds each pair's force to its two particles in ascending pair
-// order; the parallel path stores each pair's wrench and sums them per particle in that same
-// order (the list's incidence table), so both give the same bits for any thread count.
+// order. The parallel path splits the particles into ranges, each evaluating the pairs its
+// particles own in ascending order: a particle whose pairs all belong to its own range gets the
+// same sum in place; one with a pair in another range is summed after the pair loop from the
+// stored wrenches, in that same order (the list's incidence table). Both give the same bits for
+// any thread count.
 #include "dem_micro/engine/world.hpp"
 
 #include "dem_micro/contact/contact_kernel_pairs.hpp"
@@ -232,7 +235,10 @@ void World::stage_detect(StepContext& ctx) {
       need = true;
     }
   }
-  if (need) rebuild(ctx);
+  if (need) {
+    rebuild(ctx);
+    plan_.stale = true;
+  }
 }
 
 // The list (pairs with a gap below the skin at the last rebuild) still holds every pair that can
@@ -318,6 +324,7 @@ void World::stage_contact_forces(StepContext& ctx) {
     pair_fne_.resize(np);
     pair_delta_.resize(np);
   }
+  if (ctx.parallel) plan_threads(ctx);
   // The pair loop compiled for the one law of the listed pairs, or for AnyLaw where they mix.
   auto run = [&](auto law) {
     using Law = decltype(law);
@@ -386,8 +393,22 @@ template <class Law, class Reduction>
     }
     if (pw.delta > max_delta) max_delta = pw.delta;
     if constexpr (Reduction::threaded) {
-      pair_ti_[k] = to_vec3(pw.ti);
-      pair_tj_[k] = to_vec3(pw.tj);
+      // In place for the ends whose particle belongs to this range alone (plan_threads).
+      const std::uint8_t mode = plan_.mode[k];
+      if (mode & kStoreWrench) {
+        pair_ti_[k] = to_vec3(pw.ti);
+        pair_tj_[k] = to_vec3(pw.tj);
+      }
+      if (mode & kSumOwner) {
+        const std::size_t i = u(list_.owner[k]);
+        add_to(f_[i], pw.f);
+        add_to(t_[i], pw.ti);
+      }
+      if (mode & kSumPartner) {
+        const std::size_t j = u(list_.partner[k]);
+        sub_from(f_[j], pw.f);
+        add_to(t_[j], pw.tj);
+      }
     } else {
       const std::size_t i = u(list_.owner[k]);
       const std::size_t j = u(list_.partner[k]);
@@ -452,8 +473,10 @@ template <class Law, class Reduction>
       if (state == kApart) {
         pair_f_[k].setZero();
         if constexpr (Reduction::threaded) {
-          pair_ti_[k].setZero();
-          pair_tj_[k].setZero();
+          if (plan_.mode[k] & kStoreWrench) {
+            pair_ti_[k].setZero();
+            pair_tj_[k].setZero();
+          }
         }
         ++k;
         continue;
@@ -481,17 +504,36 @@ template <class Law, class Reduction>
     }
     pairs_in(0, np, max_delta);
   } else {
-    // Blocks of pairs (each wrench is stored, so any split gives the same bits).
-    constexpr std::size_t kBlock = 256;
-    const std::size_t n_blocks = (np + kBlock - 1) / kBlock;
+    // Each range of plan_ zeroes its particles' sums and evaluates the pairs they own, in
+    // ascending order, in chunks: the first stage over a chunk, then the rest, then the chunk's
+    // contact events (a chunk's pairs are still in cache; no pair reads another's). No range
+    // writes another's particles. The events, in pair order per range, are joined in range order
+    // by stage_reduce: the serial record_pair_events' order.
+    constexpr std::size_t kChunk = 256;
+    const std::size_t R = plan_.ranges();
+    const int* off = list_.offsets.data();
+    const bool events = def_.options.contact_events;
+    if (scratch_.size() < R) scratch_.resize(R);
     std::size_t bad = np;
-#pragma omp parallel num_threads(ctx.threads)
+#pragma omp parallel num_threads(ctx.threads) reduction(max : max_delta) reduction(min : bad)
     {
-#pragma omp for schedule(static)
-      for (std::size_t k = 0; k < np; ++k) normal(k);
-#pragma omp for schedule(static) reduction(max : max_delta) reduction(min : bad)
-      for (std::size_t b = 0; b < n_blocks; ++b) {
-        bad = std::min(bad, pairs_in(b * kBlock, std::min(np, (b + 1) * kBlock), max_delta));
+      const auto T = static_cast<std::size_t>(omp_get_num_threads());
+      for (auto r = static_cast<std::size_t>(omp_get_thread_num()); r < R; r += T) {
+        const std::size_t lo = plan_.first[r];
+        const std::size_t hi = plan_.first[r + 1];
+        for (std::size_t p = lo; p < hi; ++p) {
+          f_[p].setZero();
+          t_[p].setZero();
+        }
+        std::vector<ContactEvent>& ev = scratch_[r].pair_events;
+        ev.clear();
+        const auto ke = static_cast<std::size_t>(off[hi]);
+        for (auto kb = static_cast<std::size_t>(off[lo]); kb < ke; kb += kChunk) {
+          const std::size_t kc = std::min(ke, kb + kChunk);
+          for (std::size_t k = kb; k < kc; ++k) normal(k);
+          bad = std::min(bad, pairs_in(kb, kc, max_delta));
+          if (events) collect_pair_events(kb, kc, ctx, ev);
+        }
       }
     }
     if (bad < np) throw_pair_error(bad, ctx);
@@ -543,19 +585,23 @@ void World::wall_forces(std::size_t p, StepContext& ctx, double& max_delta) {
   }
 }
 
-void World::record_pair_events(const StepContext& ctx) {
-  const std::size_t np = list_.size();
-  for (std::size_t k = 0; k < np; ++k) {
-    const std::uint8_t t = list_.history[k].touching ? 1 : 0;
-    if (t == pair_touch_prev_[k]) continue;
-    pair_touch_prev_[k] = t;
+void World::record_pair_events(const StepContext& ctx) { collect_pair_events(0, list_.size(), ctx, events_); }
+
+// The begin and end events of pairs [kb, ke), in pair order, appended to `out`.
+void World::collect_pair_events(std::size_t kb, std::size_t ke, const StepContext& ctx, std::vector<ContactEvent>& out) {
+  const ContactHistory* hist = list_.history.data();
+  std::uint8_t* prev = pair_touch_prev_.data();
+  for (std::size_t k = kb; k < ke; ++k) {
+    const std::uint8_t t = hist[k].touching ? 1 : 0;
+    if (t == prev[k]) continue;
+    prev[k] = t;
     const std::size_t i = u(list_.owner[k]);
     const std::size_t j = u(list_.partner[k]);
     if (!(track_[i] | track_[j])) continue;
     // The rotation of a sphere about its own centre moves its surface tangentially only, so the
     // normal speed at the contact point is that of the centres (of the sub-sphere for a body).
     const double vn = (v_[i] - v_[j]).dot(pair_n_[k]);
-    events_.push_back(ContactEvent{ctx.step, static_cast<int>(i), static_cast<int>(j), t != 0, vn});
+    out.push_back(ContactEvent{ctx.step, static_cast<int>(i), static_cast<int>(j), t != 0, vn});
   }
 }
 
@@ -593,6 +639,65 @@ void World::record_wall_events_and_work(const StepContext& ctx, bool advance) {
   }
 }
 
+// The ranges of the threaded step, one per thread, cut where the estimated work of the pair loop,
+// the reduce and the kicks is shared evenly. The weights are instruction counts of this code
+// (callgrind, Couette mixer and anchor impact): per particle about 160 for the kicks and the
+// reduce and 95 per wall; per owned pair 40 for the first stage of the law, and 430 more where the
+// pair touches or overlaps now (the rest of the law; contacts change slowly between rebuilds).
+// The split changes no bits: a particle touched by a pair of another range (a "late" one) is
+// summed from stored wrenches in ascending pair order, every other one in place by its own range,
+// also in ascending pair order.
+void World::plan_threads(const StepContext& ctx) {
+  const std::size_t n = x_.size();
+  const std::size_t np = list_.size();
+  const auto R = static_cast<std::size_t>(std::max(ctx.threads, 1));
+  if (!plan_.stale && plan_.ranges() == R && plan_.n_particles == n && plan_.n_pairs == np) return;
+  const double particle_cost = 160.0 + 95.0 * static_cast<double>(def_.walls.size());
+  constexpr double kPairCost = 40.0;
+  constexpr double kTouchCost = 430.0;
+  const int* off = list_.offsets.data();
+  const int* partner = list_.partner.data();
+  const ContactHistory* hist = list_.history.data();
+  auto cost = [&](std::size_t p) {
+    double c = particle_cost + kPairCost * (off[p + 1] - off[p]);
+    for (int k = off[p]; k < off[p + 1]; ++k) {
+      const auto j = u(partner[k]);
+      const double rs = r_[p] + r_[j];
+      if (hist[k].touching || (x_[j] - x_[p]).squaredNorm() < rs * rs) c += kTouchCost;
+    }
+    return c;
+  };
+  double total = 0.0;
+  for (std::size_t p = 0; p < n; ++p) total += cost(p);
+  plan_.first.assign(R + 1, n);
+  plan_.first[0] = 0;
+  double acc = 0.0;
+  std::size_t r = 1;
+  for (std::size_t p = 0; p < n && r < R; ++p) {
+    // Cut before p once the work so far reaches r / R of the total.
+    while (r < R && acc >= total * static_cast<double>(r) / static_cast<double>(R)) plan_.first[r++] = p;
+    acc += cost(p);
+  }
+  plan_.late.assign(n, 0);
+  for (std::size_t q = 0; q < R; ++q) {
+    const std::size_t lo = plan_.first[q];
+    const std::size_t hi = plan_.first[q + 1];
+    for (std::size_t k = u(off[lo]); k < u(off[hi]); ++k) {
+      const auto j = u(partner[k]);
+      if (j < lo || j >= hi) plan_.late[j] = 1;
+    }
+  }
+  plan_.mode.resize(np);
+  for (std::size_t k = 0; k < np; ++k) {
+    const std::uint8_t li = plan_.late[u(list_.owner[k])];
+    const std::uint8_t lj = plan_.late[u(partner[k])];
+    plan_.mode[k] = static_cast<std::uint8_t>((li ? 0 : kSumOwner) | (lj ? 0 : kSumPartner) | (li | lj ? kStoreWrench : 0));
+  }
+  plan_.n_particles = n;
+  plan_.n_pairs = np;
+  plan_.stale = false;
+}
+
 void World::stage_reduce(StepContext& ctx) {
   const std::size_t n = x_.size();
   const bool walls = !def_.walls.empty();
@@ -611,31 +716,29 @@ void World::stage_reduce(StepContext& ctx) {
     ctx.max_overlap = max_delta;
     return;
   }
-  // One region: each thread takes one contiguous range of particles (the same split whatever the
-  // schedule), sums their pair wrenches, adds walls and body forces, and collects the contact
-  // events of the pairs they own and of their wall contacts. Joined in thread order, the events
+  // One region over the ranges of the pair loop (plan_): each completes its particles' pair sums
+  // (the late ones from the stored wrenches), adds walls and body forces, and collects the contact
+  // events of the pairs they own and of their wall contacts. Joined in range order, the events
   // are those of the serial pass (pairs in list order, which is owner order, then walls by
   // particle), and the first error is that of the lowest particle, as the serial pass throws it.
   if (def_.options.contact_events) size_wall_touch_prev();
-  const auto nt = static_cast<std::size_t>(std::max(ctx.threads, 1));
-  if (scratch_.size() < nt) scratch_.resize(nt);
-  std::size_t used = 1;
+  const std::size_t R = plan_.ranges();
+  if (scratch_.size() < R) scratch_.resize(R);
 #pragma omp parallel num_threads(ctx.threads) reduction(max : max_delta)
   {
     const auto T = static_cast<std::size_t>(omp_get_num_threads());
-    const auto t = static_cast<std::size_t>(omp_get_thread_num());
-    if (t == 0) used = T;
-    reduce_range(n * t / T, n * (t + 1) / T, ctx, max_delta, scratch_[t]);
+    for (auto r = static_cast<std::size_t>(omp_get_thread_num()); r < R; r += T)
+      reduce_range(plan_.first[r], plan_.first[r + 1], ctx, max_delta, scratch_[r]);
   }
-  scratch_used_ = used;
-  for (std::size_t t = 0; t < used; ++t) {
+  scratch_used_ = R;
+  for (std::size_t t = 0; t < R; ++t) {
     if (scratch_[t].error) std::rethrow_exception(std::exchange(scratch_[t].error, nullptr));
   }
   if (def_.options.contact_events) {
-    for (std::size_t t = 0; t < used; ++t)
+    for (std::size_t t = 0; t < R; ++t)
       events_.insert(events_.end(), scratch_[t].pair_events.begin(), scratch_[t].pair_events.end());
     for (std::size_t wi = 0; wi < def_.walls.size(); ++wi) {
-      for (std::size_t t = 0; t < used; ++t)
+      for (std::size_t t = 0; t < R; ++t)
         events_.insert(events_.end(), scratch_[t].wall_events[wi].begin(), scratch_[t].wall_events[wi].end());
     }
   }
@@ -662,34 +765,33 @@ void World::reduce_range(std::size_t lo, std::size_t hi, StepContext& ctx, doubl
     view[wi] = WallView{wall_hist_[wi].data(), events ? wall_touch_prev_[wi].data() : nullptr,
                         moving ? wall_power_[wi].data() : nullptr};
   }
-  const int* pair_off = list_.offsets.data();
-  const int* partner = list_.partner.data();
-  const ContactHistory* hist = list_.history.data();
-  std::uint8_t* touch_prev = pair_touch_prev_.data();
   const std::uint8_t* track = track_.data();
-  s.pair_events.clear();
   s.wall_events.resize(nw);
   s.powered.resize(nw);
   for (std::size_t wi = 0; wi < nw; ++wi) {
     s.wall_events[wi].clear();
     s.powered[wi].clear();
   }
+  const std::uint8_t* late = plan_.late.data();
   for (std::size_t p = lo; p < hi; ++p) {
-    Vec3 f = Vec3::Zero();
-    Vec3 t = Vec3::Zero();
-    for (int e = off[p]; e < off[p + 1]; ++e) {
-      const int entry = inc[e];
-      const auto k = static_cast<std::size_t>(entry >> 1);
-      if (entry & 1) {
-        f -= pair_f_[k];
-        t += pair_tj_[k];
-      } else {
-        f += pair_f_[k];
-        t += pair_ti_[k];
+    if (late[p]) {
+      // Its pairs in ascending order, as the serial loop adds them.
+      Vec3 f = Vec3::Zero();
+      Vec3 t = Vec3::Zero();
+      for (int e = off[p]; e < off[p + 1]; ++e) {
+        const int entry = inc[e];
+        const auto k = static_cast<std::size_t>(entry >> 1);
+        if (entry & 1) {
+          f -= pair_f_[k];
+          t += pair_tj_[k];
+        } else {
+          f += pair_f_[k];
+          t += pair_ti_[k];
+        }
       }
+      f_[p] = f;
+      t_[p] = t;
     }
-    f_[p] = f;
-    t_[p] = t;
     if (nw > 0) {
       try {
         wall_forces(p, ctx, max_delta);
@@ -712,18 +814,6 @@ void World::reduce_range(std::size_t lo, std::size_t hi, StepContext& ctx, doubl
       wv.prev[p] = tc;
       if (!track[p]) continue;
       s.wall_events[wi].push_back(wall_event(def_.walls[wi], wall_now_[wi], x_[p], r_[p], v_[p], ctx.step, p, wi, tc != 0));
-    }
-    if (!events) continue;
-    // As record_pair_events, for the pairs p owns.
-    for (int kk = pair_off[p]; kk < pair_off[p + 1]; ++kk) {
-      const std::uint8_t tc = hist[kk].touching ? 1 : 0;
-      if (tc == touch_prev[kk]) continue;
-      touch_prev[kk] = tc;
-      const auto j = u(partner[kk]);
-      if (!(track[p] | track[j])) continue;
-      const auto k = static_cast<std::size_t>(kk);
-      const double vn = (v_[p] - v_[j]).dot(pair_n_[k]);
-      s.pair_events.push_back(ContactEvent{ctx.step, static_cast<int>(p), static_cast<int>(j), tc != 0, vn});
     }
   }
 }
