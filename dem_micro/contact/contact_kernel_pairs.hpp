@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: MIT
-// The second stage of the contact kernel (contact_finish, contact_kernel.hpp) for two pairs at
-// once, one pair per lane of a two-double vector (GCC/Clang vector extension: one SSE2 register
-// on x86-64). Every lane performs the operations of the one-pair kernel in the same order
-// (IEEE arithmetic is exact per lane, and nothing is reassociated), so each pair gets the bits it
-// would get alone; branches of the one-pair kernel become per-lane selects, and the rarely taken
-// branch of the tangential rotation falls back to the one-pair code for its lane. Half the
-// arithmetic instructions of two one-pair evaluations, and half the register spills.
+// Both stages of the contact kernel (contact_normal and contact_finish, contact_kernel.hpp) for
+// two pairs at once, one pair per lane of a two-double vector (GCC/Clang vector extension: one
+// SSE2 register on x86-64). Every lane performs the operations of the one-pair kernel in the same
+// order (IEEE arithmetic is exact per lane, and nothing is reassociated), so each pair gets the
+// bits it would get alone; branches of the one-pair kernel become per-lane selects, and the rarely
+// taken branches (the tangential rotation's exact form, the closed-form JKR root) fall back to the
+// one-pair code for their lane. Half the arithmetic instructions of two one-pair evaluations, and
+// half the register spills.
 #pragma once
 
 #include "dem_micro/contact/contact_kernel.hpp"
@@ -13,6 +14,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <type_traits>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -129,7 +131,87 @@ namespace detail {
   return out;
 }
 
+// jkr_stable_root per lane for the lanes in `todo`: Halley's iteration from each lane's warm start
+// with a lane leaving the loop where the one-pair loop returns (converged) or breaks (the fold);
+// those, a lane without a warm start and one not converged in kMaxSteps take the closed form.
+[[gnu::always_inline]] inline Lanes2 jkr_stable_root(const JkrScale& js, Lanes2 delta, Lanes2 s_guess, Mask2 todo) {
+  constexpr int kMaxSteps = 6;
+  constexpr double kTol = 1e-5;
+  const double cR = js.c_jkr * js.R_star;
+  const Lanes2 Rdelta = js.R_star * delta;
+  Lanes2 s = s_guess;
+  Mask2 run = todo & (s_guess > 0.0);
+  Mask2 converged = run & ~run;
+  for (int it = 0; it < kMaxSteps && lanes::any(run); ++it) {
+    const Lanes2 s2 = s * s;
+    const Lanes2 fp = 4.0 * s2 * s - cR;
+    run &= fp > 0.0;
+    const Lanes2 f = s2 * s2 - cR * s - Rdelta;
+    const Lanes2 fp2 = fp * fp;
+    const Lanes2 ffpp = 12.0 * f * s2;
+    const Mask2 halley = lanes::abs(ffpp) <= fp2;
+    // One division for both steps: the quotient of the selected operands is the selected quotient.
+    const Lanes2 step = (halley ? 2.0 * f * fp : f) / (halley ? 2.0 * fp2 - ffpp : fp);
+    s = run ? s - step : s;
+    const Mask2 done = run & halley & (lanes::abs(step) <= kTol * s);
+    converged |= done;
+    run &= ~done;
+  }
+  const Lanes2 s_min{js.s_min, js.s_min};
+  Lanes2 out = s < s_min ? s_min : s;  // std::max(s, s_min)
+  const Mask2 closed = todo & ~converged;
+  if (lanes::any(closed)) [[unlikely]] {
+    for (int l = 0; l < 2; ++l) {
+      if (closed[l]) out[l] = jkr_stable_root_closed(js, delta[l]);
+    }
+  }
+  return out;
+}
+
 }  // namespace detail
+
+// Law::normal for two attached contacts of one pair model at overlaps delta: the elastic force per
+// lane; writes a and sqrt(a) to each history. JKR's warm-started solve runs in lanes (Hertz,
+// Gamma = 0, per lane); the other laws, whose normal force has no iteration, per lane.
+template <class Law>
+[[gnu::always_inline]] inline Lanes2 normal_x2(const typename Law::Params& P, const PairMaterial& pm, Lanes2 delta,
+                                               ContactHistory& h0, ContactHistory& h1) {
+  if constexpr (std::is_same_v<Law, JkrLaw>) {
+    if (pm.gamma > 0.0) {
+      // jkr_point_warm per lane.
+      const Mask2 beyond = delta <= -P.delta_C;
+      const Lanes2 root = detail::jkr_stable_root(P, delta, Lanes2{h0.s, h1.s}, ~beyond);
+      const Lanes2 s = beyond ? Lanes2{P.s_min, P.s_min} : root;
+      const Lanes2 s3 = s * s * s;
+      const Lanes2 a = s * s;
+      h0.a = a[0];
+      h1.a = a[1];
+      h0.s = s[0];
+      h1.s = s[1];
+      return s3 * (P.f_cubic * s3 - P.f_adhesive);
+    }
+  }
+  return Lanes2{Law::normal(P, pm, delta[0], h0), Law::normal(P, pm, delta[1], h1)};
+}
+
+// contact_normal<Law> for two pairs of one pair model at overlaps delta: the touch state of each
+// (hysteresis, ended contacts' histories cleared), and F_ne of each active lane (inactive lanes:
+// unspecified). Returns the active lanes.
+template <class Law>
+[[gnu::always_inline]] inline Mask2 contact_normal_x2(const PairMaterial& pm, const ContactScale& cs, Lanes2 delta,
+                                                      ContactHistory& h0, ContactHistory& h1, Lanes2& F_ne) {
+  const bool a0 = contact_touch(cs, delta[0], h0);
+  const bool a1 = contact_touch(cs, delta[1], h1);
+  const typename Law::Params& P = Law::params(cs.law);
+  if (a0 && a1) {
+    F_ne = normal_x2<Law>(P, pm, delta, h0, h1);
+  } else if (a0) {
+    F_ne[0] = Law::normal(P, pm, delta[0], h0);
+  } else if (a1) {
+    F_ne[1] = Law::normal(P, pm, delta[1], h1);
+  }
+  return Mask2{a0 ? -1 : 0, a1 ? -1 : 0};
+}
 
 // contact_finish<Law> for two active contacts of one pair model (pm, cs): normal n, elastic force
 // F_ne, contact radius a (s = sqrt(a)) and tangential displacement xi of the last step per lane.

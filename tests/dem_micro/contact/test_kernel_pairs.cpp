@@ -3,9 +3,12 @@
 // contact_kernel.hpp), bit for bit, for every law: forces, rolling torques and the new tangential
 // displacement of each lane, over random contacts that reach every branch of the law (sticking and
 // sliding, rolling and below the rolling threshold, the rotation's series and its exact form for a
-// normal turned by a large angle, a new contact with xi = 0, frictionless and rolling-free pairs).
+// normal turned by a large angle, a new contact with xi = 0, frictionless and rolling-free pairs);
+// and the first stage (contact_normal_x2 against contact_normal): touch state, normal force and
+// the contact radius of each lane over new, attached, breaking and cold-started contacts.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <random>
@@ -126,6 +129,90 @@ TEST_F(PairKernel, TwoPairsGiveTheBitsOfOneEachForEveryLaw) {
   EXPECT_GT(t.not_rolling, 100);
   EXPECT_GT(t.turned, 100);
   EXPECT_GT(t.fresh, 100);
+}
+
+
+// Counts of the first stage's branches over the trials.
+struct NormalTally {
+  int fresh = 0;     // a new contact (the closed-form root)
+  int warm = 0;      // an attached contact from the last step's root
+  int cold = 0;      // an attached contact whose warm start is far off (Newton steps or the closed form)
+  int inactive = 0;  // apart, or broken
+};
+
+class PairNormal : public ::testing::Test {
+ protected:
+  std::mt19937_64 rng{20261222};
+  double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); }
+
+  // A pair at overlap delta with a history that reaches every branch of the touch rule and of
+  // the JKR solve (in units of the break range delta_C where it has one).
+  void draw(const PairMaterial& pm, const ContactScale& cs, double& delta, ContactHistory& h, NormalTally& t) {
+    const double dc = cs.break_gap > 0.0 ? cs.break_gap : 1e-9;
+    delta = uniform(-1.3 * dc, 4.0 * dc);
+    h = ContactHistory{};
+    const int kind = static_cast<int>(uniform(0.0, 4.0));
+    if (kind == 0) {
+      ++t.fresh;
+      return;
+    }
+    h.touching = true;
+    h.xi = Vec3(uniform(-1e-9, 1e-9), uniform(-1e-9, 1e-9), uniform(-1e-9, 1e-9));
+    const double last = kind == 3 ? delta + uniform(-2.0, 2.0) * dc : delta * (1.0 + uniform(-1e-3, 1e-3));
+    (kind == 3 ? t.cold : t.warm) += 1;
+    // The last step's contact radius as the law left it.
+    ContactHistory g;
+    g.touching = true;
+    double F = 0.0;
+    contact_normal<AnyLaw>(pm, cs, std::max(last, -0.99 * dc), g, F);
+    h.a = g.a;
+    h.s = g.s;
+  }
+
+  template <class Law>
+  void compare(ContactLawKind kind, double gamma, NormalTally& t) {
+    Material m;
+    PairMaterial pm = make_pair_material(m, m, gamma);
+    pm.law = kind;
+    const ContactScale cs = make_contact_scale(pm, 1.25e-6, 4.9e-14);
+    for (int trial = 0; trial < 2000; ++trial) {
+      double delta[2];
+      ContactHistory h1[2];
+      for (int k = 0; k < 2; ++k) draw(pm, cs, delta[k], h1[k], t);
+      ContactHistory h2[2] = {h1[0], h1[1]};
+      double F1[2] = {0.0, 0.0};
+      bool act1[2];
+      for (int k = 0; k < 2; ++k) {
+        act1[k] = contact_normal<Law>(pm, cs, delta[k], h1[k], F1[k]);
+        if (!act1[k]) ++t.inactive;
+      }
+      Lanes2 F2{};
+      const Mask2 act2 = contact_normal_x2<Law>(pm, cs, Lanes2{delta[0], delta[1]}, h2[0], h2[1], F2);
+      for (int k = 0; k < 2; ++k) {
+        ASSERT_EQ(act2[k] != 0, act1[k]) << "law " << contact_law_name(kind) << ", trial " << trial << ", lane " << k;
+        if (act1[k]) {
+          ASSERT_TRUE(same_bits(F2[k], F1[k])) << "law " << contact_law_name(kind) << ", trial " << trial;
+        }
+        ASSERT_TRUE(same_bits(h2[k].a, h1[k].a) && same_bits(h2[k].s, h1[k].s)) << "trial " << trial;
+        ASSERT_EQ(h2[k].touching, h1[k].touching) << "trial " << trial;
+        ASSERT_TRUE(same_bits(real3(h2[k].xi), real3(h1[k].xi))) << "trial " << trial;
+      }
+    }
+  }
+};
+
+TEST_F(PairNormal, TwoPairsGiveTheBitsOfOneEachForEveryLaw) {
+  NormalTally t;
+  compare<JkrLaw>(ContactLawKind::Jkr, 0.02, t);
+  compare<JkrLaw>(ContactLawKind::Jkr, 0.0, t);  // Gamma = 0: Hertz
+  compare<DmtLaw>(ContactLawKind::Dmt, 0.02, t);
+  compare<HertzLaw>(ContactLawKind::HertzMindlin, 0.0, t);
+  compare<LinearLaw>(ContactLawKind::LinearSpringDashpot, 0.0, t);
+  compare<AnyLaw>(ContactLawKind::Jkr, 0.02, t);
+  EXPECT_GT(t.fresh, 1000);
+  EXPECT_GT(t.warm, 1000);
+  EXPECT_GT(t.cold, 1000);
+  EXPECT_GT(t.inactive, 1000);
 }
 
 }  // namespace
