@@ -136,7 +136,8 @@ struct Problem {
 };
 
 // Rates and f(V) from DEM mixer statistics, scaled by the reference frequency: the carrier-carrier
-// rate per carrier, the impact and deposition rates per free cluster (impact_rate_per_cluster,
+// collision rate per carrier (collisions, not contact begins: one per encounter, the unit of
+// exchange_transfer), the impact and deposition rates per free cluster (impact_rate_per_cluster,
 // deposition_rate_per_cluster; deposition only where the statistics hold the exposure), f(V) the
 // cluster-carrier histogram (speed_probability, else the "cluster-carrier" entry of
 // speed_by_class).

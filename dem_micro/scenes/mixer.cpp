@@ -78,6 +78,7 @@ void validate_mixer(const MixerDef& d) {
   need(d.agglomerate_packing_fraction > 0.0 && d.agglomerate_packing_fraction < 0.75,
        "agglomerate packing fraction of the stand-in must be in (0, 0.74]");
   need(d.fill_attempts >= 1, "fill_attempts must be >= 1");
+  need(d.collision_gap_fraction >= 0.0 && std::isfinite(d.collision_gap_fraction), "collision_gap must be >= 0");
   need(d.speed_bin_edges.size() >= 2 && std::is_sorted(d.speed_bin_edges.begin(), d.speed_bin_edges.end()),
        "speed bins need at least two ascending edges");
   need(d.cluster_size_edges.size() >= 2 && std::is_sorted(d.cluster_size_edges.begin(), d.cluster_size_edges.end()),

@@ -102,6 +102,10 @@ struct MixerDef {
   // Collision statistics: bins of f(V) (m/s, ascending) and of the impacting cluster size.
   std::vector<double> speed_bin_edges{0.0, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0};
   std::vector<int> cluster_size_edges{1, 2, 5, 10, 20, 50, 100, 200, 500, 1000000};
+  // A new touch of two objects is a collision when the gap opened since their previous touch
+  // exceeded this fraction of the smaller radius (mixer_stats.hpp); otherwise it continues the
+  // previous collision.
+  double collision_gap_fraction = 0.01;
   // Engine.
   double dt = 0.0;          // 0: dt_fraction x the Rayleigh time of the smallest species
   double dt_fraction = 0.2;

@@ -76,7 +76,7 @@ void get_frame(ByteReader& r, MixerFrame& f) {
 std::vector<double> Drive::identity() const {
   // A state from another definition is refused.
   return {static_cast<double>(world_.n_particles()), world_.dt(), d_.mix_time, d_.sample_interval, d_.snapshot_interval,
-          static_cast<double>(d_.seed)};
+          static_cast<double>(d_.seed), d_.collision_gap_fraction};
 }
 
 void Drive::save(ByteWriter& w) const {
@@ -99,7 +99,7 @@ void Drive::resume(const std::vector<std::uint8_t>& checkpoint) {
   ByteReader r(checkpoint);
   if (r.get<std::uint64_t>() != kCheckpointMagic) fail("the resume file is not a mixer checkpoint");
   if (r.get<std::vector<double>>() != identity())
-    fail("the checkpoint belongs to another mixer definition (particles, time step, times or seed differ)");
+    fail("the checkpoint belongs to another mixer definition (particles, time step, times, seed or collision rule differ)");
   world_.load_state(r.get<std::vector<std::uint8_t>>());
   r.get(done_);
   r.get(t_start_);

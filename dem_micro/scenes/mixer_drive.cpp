@@ -49,7 +49,8 @@ Drive::Drive(const MixerDef& d, World& world, const MixerLayout& layout, bool wi
     : d_(d),
       world_(world),
       layout_(layout),
-      counter_(layout, d.n_carriers, d.speed_bin_edges, d.cluster_size_edges, stand_in_size(d)) {
+      counter_(layout, d.n_carriers, d.speed_bin_edges, d.cluster_size_edges, stand_in_size(d),
+               CollisionRule{world.dt(), d.collision_gap_fraction}) {
   t_start_ = world_.time();
   world_.clear_events();
   work0_ = total_wall_work(world_);

@@ -11,13 +11,15 @@ std::size_t uz(int k) { return static_cast<std::size_t>(k); }
 }  // namespace
 
 CollisionCounter::CollisionCounter(const MixerLayout& layout, int n_carriers, std::vector<double> speed_edges,
-                                   std::vector<int> cluster_edges, int stand_in_size)
+                                   std::vector<int> cluster_edges, int stand_in_size, CollisionRule rule)
     : layout_(layout),
       n_carriers_(n_carriers),
       speed_edges_(std::move(speed_edges)),
       cluster_edges_(std::move(cluster_edges)),
       stand_in_size_(stand_in_size),
+      rule_(rule),
       ac_by_size_(cluster_edges_.size() - 1, 0),
+      ac_begins_by_size_(cluster_edges_.size() - 1, 0),
       open_by_size_(cluster_edges_.size() - 1, 0),
       exposure_by_size_(cluster_edges_.size() - 1, 0) {
   std::set<int> stand_ins;
@@ -37,6 +39,7 @@ void CollisionCounter::set_clusters(const Attachment& a) {
   free_cluster_ = a.free_cluster;
   free_cluster_size_ = a.free_cluster_size;
   seen_this_interval_.clear();
+  hit_this_interval_.clear();
   // The interval the previous sample opened is closed: its clusters were exposed during it.
   if (opened_) {
     for (std::size_t b = 0; b < open_by_size_.size(); ++b) exposure_by_size_[b] += open_by_size_[b];
@@ -48,43 +51,83 @@ void CollisionCounter::set_clusters(const Attachment& a) {
   opened_ = true;
 }
 
+CollisionCounter::Begin CollisionCounter::touch(TouchMap& m, std::pair<int, int> key, const ContactEvent& e,
+                                                double radius) const {
+  Touch& t = m[key];
+  if (!e.begin) {
+    // A contact that was touching before the drive may end in it (its count starts at 0).
+    t.touching = std::max(0, t.touching - 1);
+    if (t.touching == 0) {
+      t.end_step = e.step;
+      t.end_speed = e.normal_speed;
+    }
+    return Begin::None;
+  }
+  if (++t.touching != 1) return Begin::None;
+  if (t.end_step < 0) return Begin::Collision;
+  // The gap opened since the last touch ended: a flight under constant relative normal
+  // acceleration that leaves and returns at the mean u of the two normal speeds peaks at
+  // u dt / 4 (the ballistic apex (u / 2) (dt / 2)).
+  const double u = 0.5 * (std::max(0.0, -t.end_speed) + std::max(0.0, e.normal_speed));
+  const double gap = 0.25 * u * static_cast<double>(e.step - t.end_step) * rule_.dt;
+  return gap > rule_.merge_gap_fraction * radius ? Begin::Collision : Begin::Contact;
+}
+
 void CollisionCounter::count(std::span<const ContactEvent> events) {
   const auto& carrier_of = layout_.carrier_of;
-  auto add_impact = [&](int size, double speed) {
+  const auto& carrier_r = layout_.carrier_radius;
+  // One more contact begin of a class and, when it is a collision, one more collision.
+  auto add = [](Begin b, double speed, std::vector<double>& begins, std::vector<double>& collisions) {
+    if (b == Begin::None) return;
+    begins.push_back(speed);
+    if (b == Begin::Collision) collisions.push_back(speed);
+  };
+  auto add_impact = [&](Begin b, int size, double speed) {
+    if (b == Begin::None) return;
+    ac_begin_speed_.push_back(speed);
+    ++ac_begins_by_size_[size_bin(size)];
+    if (b != Begin::Collision) return;
     ac_speed_.push_back(speed);
     ++ac_by_size_[size_bin(size)];
-  };
-  // One more or one fewer touching pair between two objects; a 0 -> 1 change is a collision.
-  auto touch = [](std::map<std::pair<int, int>, int>& m, std::pair<int, int> key, bool begin) {
-    int& n = m[key];
-    if (begin) return ++n == 1;
-    n = std::max(0, n - 1);
-    return false;
   };
   for (const ContactEvent& e : events) {
     const double speed = std::abs(e.normal_speed);
     const int ci = carrier_of[uz(e.i)];
     if (e.j < 0) {  // a wall
-      if (ci >= 0 && touch(cw_touching_, {ci, -1 - e.j}, e.begin)) cw_speed_.push_back(speed);
+      if (ci >= 0) add(touch(cw_touching_, {ci, -1 - e.j}, e, carrier_r[uz(ci)]), speed, cw_begin_speed_, cw_speed_);
       continue;
     }
     const int cj = carrier_of[uz(e.j)];
     if (ci >= 0 && cj >= 0) {
-      if (ci != cj && touch(cc_touching_, {std::min(ci, cj), std::max(ci, cj)}, e.begin)) cc_speed_.push_back(speed);
+      if (ci != cj)
+        add(touch(cc_touching_, {std::min(ci, cj), std::max(ci, cj)}, e, std::min(carrier_r[uz(ci)], carrier_r[uz(cj)])),
+            speed, cc_begin_speed_, cc_speed_);
       continue;
     }
     if (ci < 0 && cj < 0) continue;
     const int carrier = ci >= 0 ? ci : cj;
     const int q = ci >= 0 ? e.j : e.i;
+    const double r = std::min(carrier_r[uz(carrier)], layout_.radius[uz(q)]);
     const int role = layout_.role[uz(q)];
     if (role == static_cast<int>(Role::StandIn)) {
-      if (touch(sc_touching_, {layout_.agglomerate_of[uz(q)], carrier}, e.begin)) add_impact(stand_in_size_, speed);
+      add_impact(touch(sc_touching_, {layout_.agglomerate_of[uz(q)], carrier}, e, r), stand_in_size_, speed);
       continue;
     }
-    if (!e.begin || owner_.empty() || owner_[uz(q)] >= 0) continue;
+    // Drug and fines: every touch of a particle and a carrier is followed (its end opens the gap
+    // test of the next), an impact only where the particle was free at the last sample.
+    const Begin b = touch(fc_touching_, {q, carrier}, e, r);
+    if (b == Begin::None || owner_.empty() || owner_[uz(q)] >= 0) continue;
     const int label = free_cluster_[uz(q)];
     if (label < 0) continue;
-    if (seen_this_interval_.insert({label, carrier}).second) add_impact(free_cluster_size_[uz(label)], speed);
+    const int size = free_cluster_size_[uz(label)];
+    if (seen_this_interval_.insert({label, carrier}).second) {
+      ac_begin_speed_.push_back(speed);
+      ++ac_begins_by_size_[size_bin(size)];
+    }
+    if (b == Begin::Collision && hit_this_interval_.insert({label, carrier}).second) {
+      ac_speed_.push_back(speed);
+      ++ac_by_size_[size_bin(size)];
+    }
   }
 }
 
@@ -115,12 +158,25 @@ records::CollisionStats CollisionCounter::finish(double duration_s, const std::s
   s.n_carriers = n_carriers_;
   s.duration_s = duration_s;
   s.mode = mode;
+  s.collision_gap_fraction = rule_.merge_gap_fraction;
   const double per = n_carriers_ > 0 && duration_s > 0.0 ? 1.0 / (n_carriers_ * duration_s) : 0.0;
+  auto n = [](const std::vector<double>& v) { return static_cast<double>(v.size()); };
   // Each carrier-carrier collision involves two carriers: it counts for both.
-  s.carrier_carrier_rate_per_s = 2.0 * static_cast<double>(cc_speed_.size()) * per;
-  s.carrier_wall_rate_per_s = static_cast<double>(cw_speed_.size()) * per;
-  s.agglomerate_carrier_rate_per_s = static_cast<double>(ac_speed_.size()) * per;
-  const auto ac = speed_histogram("cluster-carrier", ac_speed_, speed_edges_);
+  s.carrier_carrier_rate_per_s = 2.0 * n(cc_speed_) * per;
+  s.carrier_wall_rate_per_s = n(cw_speed_) * per;
+  s.agglomerate_carrier_rate_per_s = n(ac_speed_) * per;
+  s.carrier_carrier_contact_rate_per_s = 2.0 * n(cc_begin_speed_) * per;
+  s.carrier_wall_contact_rate_per_s = n(cw_begin_speed_) * per;
+  s.agglomerate_carrier_contact_rate_per_s = n(ac_begin_speed_) * per;
+  auto histogram = [&](const std::string& pair_class, const std::vector<double>& collisions,
+                       const std::vector<double>& begins) {
+    records::SpeedHistogram h = speed_histogram(pair_class, collisions, speed_edges_);
+    const records::SpeedHistogram b = speed_histogram(pair_class, begins, speed_edges_);
+    h.n_contact_begins = b.n_events;
+    h.contact_probability = b.probability;
+    return h;
+  };
+  const auto ac = histogram("cluster-carrier", ac_speed_, ac_begin_speed_);
   // f(V) of the impacts the population balance uses: none when no impact was seen (its rate is 0).
   if (ac.n_events > 0) {
     s.speed_bin_edges_m_s = ac.bin_edges_m_s;
@@ -128,71 +184,87 @@ records::CollisionStats CollisionCounter::finish(double duration_s, const std::s
   }
   s.cluster_size_edges = cluster_edges_;
   for (long long c : ac_by_size_) s.cluster_carrier_rate_per_s.push_back(static_cast<double>(c) * per);
+  for (long long c : ac_begins_by_size_) s.cluster_carrier_contact_rate_per_s.push_back(static_cast<double>(c) * per);
   if (intervals_ > 0 && n_carriers_ > 0)
     for (long long e : exposure_by_size_)
       s.free_clusters_per_carrier.push_back(static_cast<double>(e) / (static_cast<double>(intervals_) * n_carriers_));
-  s.speed_by_class = {speed_histogram("carrier-carrier", cc_speed_, speed_edges_),
-                      speed_histogram("carrier-wall", cw_speed_, speed_edges_), ac};
+  s.speed_by_class = {histogram("carrier-carrier", cc_speed_, cc_begin_speed_),
+                      histogram("carrier-wall", cw_speed_, cw_begin_speed_), ac};
   return s;
 }
 
 namespace {
-using TouchMap = std::map<std::pair<int, int>, int>;
-void put_map(ByteWriter& w, const TouchMap& m) {
+using Key = std::pair<int, int>;
+template <class Map>
+void put_map(ByteWriter& w, const Map& m) {
+  std::vector<std::int64_t> flat;
+  std::vector<double> speeds;
+  for (const auto& [k, t] : m) {
+    flat.insert(flat.end(), {k.first, k.second, t.touching, t.end_step});
+    speeds.push_back(t.end_speed);
+  }
+  w.put(flat);
+  w.put(speeds);
+}
+template <class Map>
+void get_map(ByteReader& r, Map& m) {
+  const auto flat = r.get<std::vector<std::int64_t>>();
+  const auto speeds = r.get<std::vector<double>>();
+  if (flat.size() != 4 * speeds.size()) throw std::invalid_argument("checkpoint: corrupt collision counter");
+  m.clear();
+  for (std::size_t k = 0; k < speeds.size(); ++k) {
+    auto& t = m[Key{static_cast<int>(flat[4 * k]), static_cast<int>(flat[4 * k + 1])}];
+    t.touching = static_cast<int>(flat[4 * k + 2]);
+    t.end_step = flat[4 * k + 3];
+    t.end_speed = speeds[k];
+  }
+}
+void put_set(ByteWriter& w, const std::set<Key>& s) {
   std::vector<int> flat;
-  for (const auto& [k, v] : m) flat.insert(flat.end(), {k.first, k.second, v});
+  for (const auto& [a, b] : s) flat.insert(flat.end(), {a, b});
   w.put(flat);
 }
-void get_map(ByteReader& r, TouchMap& m) {
+void get_set(ByteReader& r, std::set<Key>& s) {
   const auto flat = r.get<std::vector<int>>();
-  if (flat.size() % 3 != 0) throw std::invalid_argument("checkpoint: corrupt collision counter");
-  m.clear();
-  for (std::size_t k = 0; k < flat.size(); k += 3) m[{flat[k], flat[k + 1]}] = flat[k + 2];
+  s.clear();
+  for (std::size_t k = 0; k + 1 < flat.size(); k += 2) s.insert({flat[k], flat[k + 1]});
 }
 }  // namespace
 
 void CollisionCounter::save(ByteWriter& w) const {
-  put_map(w, cc_touching_);
-  put_map(w, cw_touching_);
-  put_map(w, sc_touching_);
-  std::vector<int> seen;
-  for (const auto& [a, b] : seen_this_interval_) seen.insert(seen.end(), {a, b});
-  w.put(seen);
+  for (const TouchMap* m : {&cc_touching_, &cw_touching_, &sc_touching_, &fc_touching_}) put_map(w, *m);
+  put_set(w, seen_this_interval_);
+  put_set(w, hit_this_interval_);
   w.put(owner_);
   w.put(free_cluster_);
   w.put(free_cluster_size_);
-  w.put(cc_speed_);
-  w.put(cw_speed_);
-  w.put(ac_speed_);
+  for (const auto* v : {&cc_speed_, &cw_speed_, &ac_speed_, &cc_begin_speed_, &cw_begin_speed_, &ac_begin_speed_}) w.put(*v);
   w.put(ac_by_size_);
+  w.put(ac_begins_by_size_);
   w.put(open_by_size_);
   w.put(exposure_by_size_);
   w.put(std::vector<long long>{intervals_, opened_ ? 1 : 0});
 }
 
 void CollisionCounter::load(ByteReader& r) {
-  get_map(r, cc_touching_);
-  get_map(r, cw_touching_);
-  get_map(r, sc_touching_);
-  const auto seen = r.get<std::vector<int>>();
-  seen_this_interval_.clear();
-  for (std::size_t k = 0; k + 1 < seen.size(); k += 2) seen_this_interval_.insert({seen[k], seen[k + 1]});
+  for (TouchMap* m : {&cc_touching_, &cw_touching_, &sc_touching_, &fc_touching_}) get_map(r, *m);
+  get_set(r, seen_this_interval_);
+  get_set(r, hit_this_interval_);
   r.get(owner_);
   r.get(free_cluster_);
   r.get(free_cluster_size_);
-  r.get(cc_speed_);
-  r.get(cw_speed_);
-  r.get(ac_speed_);
+  for (auto* v : {&cc_speed_, &cw_speed_, &ac_speed_, &cc_begin_speed_, &cw_begin_speed_, &ac_begin_speed_}) r.get(*v);
   r.get(ac_by_size_);
+  r.get(ac_begins_by_size_);
   r.get(open_by_size_);
   r.get(exposure_by_size_);
   const auto counts = r.get<std::vector<long long>>();
-  if (counts.size() != 2 || open_by_size_.size() != ac_by_size_.size() || exposure_by_size_.size() != ac_by_size_.size())
-    throw std::invalid_argument("checkpoint: corrupt collision counter");
+  const std::size_t bins = cluster_edges_.size() - 1;
+  if (counts.size() != 2 || ac_by_size_.size() != bins || ac_begins_by_size_.size() != bins ||
+      open_by_size_.size() != bins || exposure_by_size_.size() != bins)
+    throw std::invalid_argument("checkpoint: corrupt collision counter, or its cluster size bins differ from this definition");
   intervals_ = counts[0];
   opened_ = counts[1] != 0;
-  if (ac_by_size_.size() + 1 != cluster_edges_.size())
-    throw std::invalid_argument("checkpoint: the cluster size bins differ from this definition");
 }
 
 }  // namespace admix::dem

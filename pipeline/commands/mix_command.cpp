@@ -78,6 +78,9 @@ Schema mix_schema() {
   s.add(Key{.path = "mixer.cluster_size_bins", .type = Type::IntegerList,
             .default_value = std::vector<std::int64_t>(d.cluster_size_edges.begin(), d.cluster_size_edges.end()),
             .min = 1.0, .doc = "bin edges (primary counts) of the cluster-carrier impact rates"});
+  real("mixer.collision_gap", "", d.collision_gap_fraction, 0.0, false,
+       "a touch is a new collision when the gap opened since the pair's previous touch exceeded this fraction of the "
+       "smaller radius (else the same collision goes on)");
   add_time_step_keys(s, "mixer", d.dt_fraction);
   integer("mixer.checkpoint_every", 0, 0.0, "write a checkpoint after every N-th sample of the drive (0: not by count)");
   real("mixer.checkpoint_wall_time", "s", 0.0, 0.0, false,
@@ -162,6 +165,7 @@ dem::MixerDef read_def(const config::Config& c, Checks& checks) {
   for (std::int64_t v : c.integers("mixer.cluster_size_bins")) d.cluster_size_edges.push_back(static_cast<int>(v));
   if (d.cluster_size_edges.size() < 2 || !std::is_sorted(d.cluster_size_edges.begin(), d.cluster_size_edges.end()))
     errors.push_back(c.error("mixer.cluster_size_bins", "needs at least two ascending edges"));
+  d.collision_gap_fraction = c.real("mixer.collision_gap");
   checks.guard("mixer.dt", [&] { read_time_step(c, "mixer", d, {}); });  // the species bound a given dt below, once read
   d.couette.inner_radius = c.real("couette.inner_radius");
   d.couette.outer_radius = c.real("couette.outer_radius");
@@ -195,7 +199,8 @@ dem::MixerDef read_def(const config::Config& c, Checks& checks) {
     if (!c.has("carrier.set")) held.push_back(d.carrier);
     if (!d.carrier_only && (d.n_agglomerates > 0 || d.n_free_drug > 0)) held.push_back(d.drug);
     if (d.n_fines > 0) held.push_back(d.fines);
-    checks.guard("mixer.dt", [&] { check_time_step(c, "mixer", d.dt, held); });
+    d.collision_gap_fraction = c.real("mixer.collision_gap");
+  checks.guard("mixer.dt", [&] { check_time_step(c, "mixer", d.dt, held); });
   }
   if (c.has("work_of_adhesion.drug_carrier")) d.gamma_drug_carrier = c.real("work_of_adhesion.drug_carrier");
   if (c.has("work_of_adhesion.fines_carrier")) d.gamma_fines_carrier = c.real("work_of_adhesion.fines_carrier");
@@ -575,6 +580,10 @@ int run_mix_command(const config::Config& cfg, const CommonOptions& opts) {
       .add("carrier_collision_rate_hz", st.carrier_carrier_rate_per_s)
       .add("carrier_wall_rate_hz", st.carrier_wall_rate_per_s)
       .add("agglomerate_impact_rate_hz", st.agglomerate_carrier_rate_per_s)
+      .add("carrier_contact_rate_hz", st.carrier_carrier_contact_rate_per_s)
+      .add("carrier_wall_contact_rate_hz", st.carrier_wall_contact_rate_per_s)
+      .add("agglomerate_contact_rate_hz", st.agglomerate_carrier_contact_rate_per_s)
+      .add("collision_gap", st.collision_gap_fraction)
       .add("particle_steps_per_s", r.particle_steps_per_s)
       .add("dt_s", r.dt)
       .add("steps", r.steps)
@@ -589,12 +598,14 @@ int run_mix_command(const config::Config& cfg, const CommonOptions& opts) {
   const std::string text = fmt::format(
       "mixer ({}, {}): {} carriers, {} drug, {} particles; dt {:.3g} s, {} steps, {:.3g} particle-steps/s\n"
       "  final M {:.4f}, SAC {:.3f} %, damage ratio {:.4f}, free drug {:.4f}, regime {}{}\n"
-      "  collisions per carrier: carrier-carrier {:.4g} /s, carrier-wall {:.4g} /s, cluster impacts {:.4g} /s\n",
+      "  collisions per carrier: carrier-carrier {:.4g} /s, carrier-wall {:.4g} /s, cluster impacts {:.4g} /s\n"
+      "  contact begins per carrier: carrier-carrier {:.4g} /s, carrier-wall {:.4g} /s, cluster {:.4g} /s\n",
       def.kind == dem::MixerKind::Couette ? "couette" : "vibrating", st.mode, def.n_carriers, n_drug,
       r.layout.n_particles, r.dt, r.steps, r.particle_steps_per_s, last.mixing_index, last.sac_percent,
       last.damage_ratio, last.free_fraction, r.regime.empty() ? "-" : r.regime, plateau_note(r),
       st.carrier_carrier_rate_per_s,
-      st.carrier_wall_rate_per_s, st.agglomerate_carrier_rate_per_s);
+      st.carrier_wall_rate_per_s, st.agglomerate_carrier_rate_per_s, st.carrier_carrier_contact_rate_per_s,
+      st.carrier_wall_contact_rate_per_s, st.agglomerate_carrier_contact_rate_per_s);
   emit(opts, json, text + "wrote " + out_path.string());
   return 0;
 }

@@ -45,6 +45,8 @@ void write_collision_stats(H5Writer& w, const records::CollisionStats& s, const 
       problems.push_back(fmt::format("pair class '{}' cannot name an HDF5 group", h.pair_class));
     if (h.bin_edges_m_s.size() != h.probability.size() + 1 && !(h.bin_edges_m_s.empty() && h.probability.empty()))
       problems.push_back(fmt::format("pair class '{}': need one more edge than bins", h.pair_class));
+    if (!h.contact_probability.empty() && h.contact_probability.size() != h.probability.size())
+      problems.push_back(fmt::format("pair class '{}': the contact begins' f(V) has other bins", h.pair_class));
   }
   if (!problems.empty()) {
     std::string m;
@@ -59,12 +61,18 @@ void write_collision_stats(H5Writer& w, const records::CollisionStats& s, const 
   w.attribute(g, "carrier_carrier_rate_per_s", s.carrier_carrier_rate_per_s);
   w.attribute(g, "carrier_wall_rate_per_s", s.carrier_wall_rate_per_s);
   w.attribute(g, "agglomerate_carrier_rate_per_s", s.agglomerate_carrier_rate_per_s);
+  w.attribute(g, "carrier_carrier_contact_rate_per_s", s.carrier_carrier_contact_rate_per_s);
+  w.attribute(g, "carrier_wall_contact_rate_per_s", s.carrier_wall_contact_rate_per_s);
+  w.attribute(g, "agglomerate_carrier_contact_rate_per_s", s.agglomerate_carrier_contact_rate_per_s);
+  w.attribute(g, "collision_gap_fraction", s.collision_gap_fraction);
   w.write(g + "/speed_bin_edges_m_s", s.speed_bin_edges_m_s);
   w.write(g + "/speed_probability", s.speed_probability);
   w.attribute(g + "/speed_probability", "unit", std::string("1"));
   w.write(g + "/cluster_size_edges", std::vector<std::int64_t>(s.cluster_size_edges.begin(), s.cluster_size_edges.end()));
   w.attribute(g + "/cluster_size_edges", "unit", std::string("1"));
   w.write(g + "/cluster_carrier_rate_per_s", s.cluster_carrier_rate_per_s);
+  if (!s.cluster_carrier_contact_rate_per_s.empty())
+    w.write(g + "/cluster_carrier_contact_rate_per_s", s.cluster_carrier_contact_rate_per_s);
   if (!s.free_clusters_per_carrier.empty()) {
     w.write(g + "/free_clusters_per_carrier", s.free_clusters_per_carrier);
     w.attribute(g + "/free_clusters_per_carrier", "unit", std::string("1"));
@@ -82,6 +90,11 @@ void write_collision_stats(H5Writer& w, const records::CollisionStats& s, const 
     w.write(c + "/bin_edges_m_s", h.bin_edges_m_s);
     w.write(c + "/probability", h.probability);
     w.attribute(c + "/probability", "unit", std::string("1"));
+    if (!h.contact_probability.empty()) {  // the contact begins, where they were counted
+      w.attribute(c, "n_contact_begins", static_cast<std::int64_t>(h.n_contact_begins));
+      w.write(c + "/contact_probability", h.contact_probability);
+      w.attribute(c + "/contact_probability", "unit", std::string("1"));
+    }
   }
 }
 
@@ -112,6 +125,15 @@ records::CollisionStats read_collision_stats(const H5Reader& r, const std::strin
   attr_d("carrier_carrier_rate_per_s", s.carrier_carrier_rate_per_s);
   attr_d("carrier_wall_rate_per_s", s.carrier_wall_rate_per_s);
   attr_d("agglomerate_carrier_rate_per_s", s.agglomerate_carrier_rate_per_s);
+  // Results written before collisions were told from contact begins counted every begin: their
+  // contact rates are their rates.
+  const bool has_contacts = r.has_attribute(g, "carrier_wall_contact_rate_per_s");
+  auto contact = [&](const char* name, double rate) { return has_contacts ? r.attribute_double(g, name) : rate; };
+  s.carrier_carrier_contact_rate_per_s = contact("carrier_carrier_contact_rate_per_s", s.carrier_carrier_rate_per_s);
+  s.carrier_wall_contact_rate_per_s = contact("carrier_wall_contact_rate_per_s", s.carrier_wall_rate_per_s);
+  s.agglomerate_carrier_contact_rate_per_s =
+      contact("agglomerate_carrier_contact_rate_per_s", s.agglomerate_carrier_rate_per_s);
+  s.collision_gap_fraction = has_contacts ? contact("collision_gap_fraction", 0.0) : 0.0;
   for (const auto& [name, v] : {std::pair<const char*, double>{"carrier_carrier_rate_per_s", s.carrier_carrier_rate_per_s},
                                 {"carrier_wall_rate_per_s", s.carrier_wall_rate_per_s},
                                 {"agglomerate_carrier_rate_per_s", s.agglomerate_carrier_rate_per_s},
@@ -128,6 +150,12 @@ records::CollisionStats read_collision_stats(const H5Reader& r, const std::strin
   else
     problems.push_back(fmt::format("dataset {}/cluster_size_edges is missing", g));
   s.cluster_carrier_rate_per_s = reals(g + "/cluster_carrier_rate_per_s");
+  s.cluster_carrier_contact_rate_per_s = r.exists(g + "/cluster_carrier_contact_rate_per_s")
+                                             ? r.read_doubles(g + "/cluster_carrier_contact_rate_per_s")
+                                             : s.cluster_carrier_rate_per_s;
+  if (s.cluster_carrier_contact_rate_per_s.size() != s.cluster_carrier_rate_per_s.size())
+    problems.push_back(fmt::format("cluster_carrier_contact_rate_per_s has {} entries for {} size bins",
+                                   s.cluster_carrier_contact_rate_per_s.size(), s.cluster_carrier_rate_per_s.size()));
   if (r.exists(g + "/free_clusters_per_carrier")) {  // absent in older results
     s.free_clusters_per_carrier = reals(g + "/free_clusters_per_carrier");
     if (s.free_clusters_per_carrier.size() != s.cluster_carrier_rate_per_s.size())
@@ -161,6 +189,9 @@ records::CollisionStats read_collision_stats(const H5Reader& r, const std::strin
     h.bin_edges_m_s = reals(c + "/bin_edges_m_s");
     h.probability = reals(c + "/probability");
     check_histogram(h.bin_edges_m_s, h.probability, "pair class '" + name + "'", problems);
+    h.n_contact_begins = r.has_attribute(c, "n_contact_begins") ? r.attribute_int(c, "n_contact_begins") : h.n_events;
+    h.contact_probability = r.exists(c + "/contact_probability") ? r.read_doubles(c + "/contact_probability") : h.probability;
+    check_histogram(h.bin_edges_m_s, h.contact_probability, "pair class '" + name + "' contact begins", problems);
     s.speed_by_class.push_back(std::move(h));
   }
   if (!problems.empty()) {

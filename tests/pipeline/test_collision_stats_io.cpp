@@ -49,9 +49,27 @@ void write_stats(const fs::path& path, const records::CollisionStats& s) {
 
 TEST(CollisionStatsIo, RoundTripIsExactAndEveryDatasetHasAUnit) {
   const fs::path path = scratch_file("collision_stats", "mix.h5");
-  const records::CollisionStats in = sample_stats();
+  records::CollisionStats in = sample_stats();
+  // Every contact begin beside the collisions.
+  in.carrier_carrier_contact_rate_per_s = 150.0;
+  in.carrier_wall_contact_rate_per_s = 400.25;
+  in.agglomerate_carrier_contact_rate_per_s = 9.5;
+  in.collision_gap_fraction = 0.01;
+  in.cluster_carrier_contact_rate_per_s = {2.0, 7.5};
+  in.speed_by_class[1].n_contact_begins = 9000;
+  in.speed_by_class[1].contact_probability = {1.0};
   write_stats(path, in);
   const records::CollisionStats out = io::read_collision_stats(path);
+  EXPECT_EQ(out.carrier_carrier_contact_rate_per_s, in.carrier_carrier_contact_rate_per_s);
+  EXPECT_EQ(out.carrier_wall_contact_rate_per_s, in.carrier_wall_contact_rate_per_s);
+  EXPECT_EQ(out.agglomerate_carrier_contact_rate_per_s, in.agglomerate_carrier_contact_rate_per_s);
+  EXPECT_EQ(out.collision_gap_fraction, in.collision_gap_fraction);
+  EXPECT_EQ(out.cluster_carrier_contact_rate_per_s, in.cluster_carrier_contact_rate_per_s);
+  EXPECT_EQ(out.speed_by_class[1].n_contact_begins, 9000);
+  EXPECT_EQ(out.speed_by_class[1].contact_probability, in.speed_by_class[1].contact_probability);
+  // A class written without its contact begins reads them as its collisions (older results).
+  EXPECT_EQ(out.speed_by_class[0].n_contact_begins, in.speed_by_class[0].n_events);
+  EXPECT_EQ(out.speed_by_class[0].contact_probability, in.speed_by_class[0].probability);
   EXPECT_EQ(out.n_carriers, in.n_carriers);
   EXPECT_EQ(out.duration_s, in.duration_s);
   EXPECT_EQ(out.carrier_carrier_rate_per_s, in.carrier_carrier_rate_per_s);
@@ -79,6 +97,8 @@ TEST(CollisionStatsIo, RoundTripIsExactAndEveryDatasetHasAUnit) {
   EXPECT_EQ(r.attribute_string(g + "/cluster_size_edges", "unit"), "1");
   EXPECT_EQ(r.attribute_string(g + "/by_class/carrier-wall/bin_edges_m_s", "unit"), "m s-1");
   EXPECT_EQ(r.attribute_string(g + "/by_class/carrier-wall/probability", "unit"), "1");
+  EXPECT_EQ(r.attribute_string(g + "/cluster_carrier_contact_rate_per_s", "unit"), "s-1");
+  EXPECT_EQ(r.attribute_string(g + "/by_class/carrier-wall/contact_probability", "unit"), "1");
 }
 
 TEST(CollisionStatsIo, BadFilesAreRefusedNamingTheFileWithEveryProblem) {

@@ -197,7 +197,10 @@ TEST(CollisionCounter, OneCollisionPerTouchOfTwoBodiesAndHistogram) {
   L.carrier_of = {0, 0, 1, 1, -1};
   L.role = {0, 0, 0, 0, 1};
   L.agglomerate_of = {-1, -1, -1, -1, -1};
-  CollisionCounter cc(L, 2, {0.0, 0.1, 1.0}, {1, 2, 10}, 0);
+  L.radius = {50e-6, 50e-6, 50e-6, 50e-6, 2.5e-6};
+  L.carrier_radius = {50e-6, 50e-6};
+  // Steps of 1 ms: the carriers part for 5 ms before they touch again, a real separation.
+  CollisionCounter cc(L, 2, {0.0, 0.1, 1.0}, {1, 2, 10}, 0, CollisionRule{1e-3, 0.01});
   Attachment att;
   att.owner = {0, 0, 1, 1, -1};
   att.free_cluster = {-1, -1, -1, -1, 0};
@@ -233,7 +236,9 @@ TEST(CollisionCounter, ExposureIsTheMeanOfTheFreeClustersOpeningEachInterval) {
   L.carrier_of = {0, 1, -1, -1, -1, -1};
   L.role = {0, 0, 1, 1, 1, 3};
   L.agglomerate_of = {-1, -1, 0, 0, 0, 1};
-  CollisionCounter cc(L, 2, {0.0, 1.0}, {1, 2, 10}, 8);
+  L.radius = {50e-6, 50e-6, 2.5e-6, 2.5e-6, 2.5e-6, 10e-6};
+  L.carrier_radius = {50e-6, 50e-6};
+  CollisionCounter cc(L, 2, {0.0, 1.0}, {1, 2, 10}, 8, CollisionRule{1e-7, 0.01});
   Attachment a;
   a.owner = {0, 1, -1, -1, -1, -1};
   a.free_cluster = {-1, -1, 0, 0, 1, -1};
