@@ -131,16 +131,16 @@ namespace detail {
   return out;
 }
 
-// jkr_stable_root per lane for the lanes in `todo`: Halley's iteration from each lane's warm start
+// jkr_stable_root per lane for the lanes in `pending`: Halley's iteration from each lane's warm start
 // with a lane leaving the loop where the one-pair loop returns (converged) or breaks (the fold);
 // those, a lane without a warm start and one not converged in kMaxSteps take the closed form.
-[[gnu::always_inline]] inline Lanes2 jkr_stable_root(const JkrScale& js, Lanes2 delta, Lanes2 s_guess, Mask2 todo) {
+[[gnu::always_inline]] inline Lanes2 jkr_stable_root(const JkrScale& js, Lanes2 delta, Lanes2 s_guess, Mask2 pending) {
   constexpr int kMaxSteps = 6;
   constexpr double kTol = 1e-5;
   const double cR = js.c_jkr * js.R_star;
   const Lanes2 Rdelta = js.R_star * delta;
   Lanes2 s = s_guess;
-  Mask2 run = todo & (s_guess > 0.0);
+  Mask2 run = pending & (s_guess > 0.0);
   Mask2 converged = run & ~run;
   for (int it = 0; it < kMaxSteps && lanes::any(run); ++it) {
     const Lanes2 s2 = s * s;
@@ -159,7 +159,7 @@ namespace detail {
   }
   const Lanes2 s_min{js.s_min, js.s_min};
   Lanes2 out = s < s_min ? s_min : s;  // std::max(s, s_min)
-  const Mask2 closed = todo & ~converged;
+  const Mask2 closed = pending & ~converged;
   if (lanes::any(closed)) [[unlikely]] {
     for (int l = 0; l < 2; ++l) {
       if (closed[l]) out[l] = jkr_stable_root_closed(js, delta[l]);
