@@ -88,4 +88,10 @@ struct WallGap {
 };
 WallGap wall_gap(const WallDef& w, const WallState& s, const Vec3& x, double r);
 
+// A wall at rest this step (a static plate, a moving wall before its start time) has zero surface
+// velocity and spin: every term of its power is +-0.
+inline bool wall_at_rest(const WallState& ws) {
+  return (ws.velocity.array() == 0.0).all() && (ws.omega.array() == 0.0).all();
+}
+
 }  // namespace admix::dem

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // World set-up, particle access and observables (docs/methods/contact.md). The stepping stages are in
-// world_step.cpp.
+// world_step.cpp (the pair loop in world_pair_loop.cpp, walls and events in world_walls.cpp, the
+// threaded reduce in world_threads.cpp).
 #include "dem_micro/engine/world.hpp"
 
 #include <omp.h>

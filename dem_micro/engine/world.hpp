@@ -446,10 +446,10 @@ class World {
   [[nodiscard]] bool list_still_valid(const StepContext& ctx) const;
   void stage_contact_forces(StepContext& ctx);
   // The pair loop, for one law (contact_laws.hpp) and one reduction (serial sums or stored
-  // wrenches for the threaded path), world_step.cpp.
+  // wrenches for the threaded path), world_pair_loop.cpp.
   template <class Law, class Reduction>
   void pair_forces(StepContext& ctx);
-  // The same loop compiled for AVX2 (x86-64, chosen at run time; the same bits, world_step.cpp).
+  // The same loop compiled for AVX2 (x86-64, chosen at run time; the same bits, world_pair_loop.cpp).
   template <class Law, class Reduction>
   void pair_forces_avx2(StepContext& ctx);
   template <class Law, class Reduction>
@@ -477,8 +477,10 @@ class World {
   void record_pair_events(const StepContext& ctx);
   void collect_pair_events(std::size_t kb, std::size_t ke, const StepContext& ctx, std::vector<ContactEvent>& out);
   void record_wall_events_and_work(const StepContext& ctx, bool advance);
+  // The begin or end event of particle p's contact with wall wi (world_walls.cpp).
+  ContactEvent wall_event(std::size_t p, std::size_t wi, std::int64_t step, bool begin) const;
   void size_wall_touch_prev();
-  // The parallel reduce of particles [lo, hi), one range of plan_ (world_step.cpp), and the wall
+  // The parallel reduce of particles [lo, hi), one range of plan_ (world_threads.cpp), and the wall
   // work summed from what the ranges collected.
   void reduce_range(std::size_t lo, std::size_t hi, StepContext& ctx, double& max_delta, ThreadScratch& s);
   void add_wall_work_parallel(const StepContext& ctx);
@@ -536,7 +538,7 @@ class World {
   bool pair_laws_mixed_ = false;
   std::vector<Vec3> pair_f_, pair_ti_, pair_tj_;
   std::vector<double> pair_delta_;
-  // Between the two stages of the pair loop (world_step.cpp): state, normal, elastic force.
+  // Between the two stages of the pair loop (world_pair_loop.cpp): state, normal, elastic force.
   std::vector<std::uint8_t> pair_state_;
   std::vector<Vec3> pair_n_;
   std::vector<double> pair_fne_;
@@ -569,7 +571,7 @@ class World {
   // wall power, each in particle order over the thread's range (merged in thread order).
   std::vector<ThreadScratch> scratch_;
   std::size_t scratch_used_ = 0;  // ranges of the last parallel reduce
-  // The split of the threaded step (world_step.cpp, plan_threads), made again after each rebuild:
+  // The split of the threaded step (world_threads.cpp, plan_threads), made again after each rebuild:
   // range r holds particles [first[r], first[r+1]) and evaluates the pairs they own. A particle
   // with a pair evaluated in another range ("late") is summed from stored wrenches after the pair
   // loop; every other particle's sum is added in place by its own range.

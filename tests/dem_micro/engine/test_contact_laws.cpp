@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The contact law per species pair in the World (species.hpp, world_step.cpp):
+// The contact law per species pair in the World (species.hpp, world_pair_loop.cpp):
 //   * each pair takes the law of higher precedence of its two species, a pair override wins, and
 //     a wall contact takes the particle's law;
 //   * the pair loop compiled for mixed laws (AnyLaw) gives the same bits as the loops compiled

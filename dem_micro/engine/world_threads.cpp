@@ -1,0 +1,215 @@
+// SPDX-License-Identifier: MIT
+// The threaded part of World's step: the ranges of the threads (plan_threads) and the reduce
+// (stage_reduce): pair sums of late particles, walls, body forces and events per range.
+//
+// Determinism: the serial path adds each pair's force to its two particles in ascending pair
+// order. The parallel path splits the particles into ranges, each evaluating the pairs its
+// particles own in ascending order: a particle whose pairs all belong to its own range gets the
+// same sum in place; one with a pair in another range is summed after the pair loop from the
+// stored wrenches, in that same order (the list's incidence table). Both give the same bits for
+// any thread count.
+#include "dem_micro/engine/world.hpp"
+
+#include <algorithm>
+#include <exception>
+#include <utility>
+
+#include <omp.h>
+
+namespace admix::dem {
+
+// The ranges of the threaded step, one per thread, cut where the estimated work of the pair loop,
+// the reduce and the kicks is shared evenly. The weights are instruction counts of this code
+// (callgrind, Couette mixer and anchor impact): per particle about 160 for the kicks and the
+// reduce and 95 per wall; per owned pair 40 for the first stage of the law, and 430 more where the
+// pair touches or overlaps now (the rest of the law; contacts change slowly between rebuilds).
+// The split changes no bits: a particle touched by a pair of another range (a "late" one) is
+// summed from stored wrenches in ascending pair order, every other one in place by its own range,
+// also in ascending pair order.
+void World::plan_threads(const StepContext& ctx) {
+  const std::size_t n = x_.size();
+  const std::size_t np = list_.size();
+  const auto R = static_cast<std::size_t>(std::max(ctx.threads, 1));
+  if (!plan_.stale && plan_.ranges() == R && plan_.n_particles == n && plan_.n_pairs == np) return;
+  const double particle_cost = 160.0 + 95.0 * static_cast<double>(def_.walls.size());
+  constexpr double kPairCost = 40.0;
+  constexpr double kTouchCost = 430.0;
+  const int* off = list_.offsets.data();
+  const int* partner = list_.partner.data();
+  const ContactHistory* hist = list_.history.data();
+  auto cost = [&](std::size_t p) {
+    double c = particle_cost + kPairCost * (off[p + 1] - off[p]);
+    for (int k = off[p]; k < off[p + 1]; ++k) {
+      const auto j = u(partner[k]);
+      const double rs = r_[p] + r_[j];
+      if (hist[k].touching || (x_[j] - x_[p]).squaredNorm() < rs * rs) c += kTouchCost;
+    }
+    return c;
+  };
+  double total = 0.0;
+  for (std::size_t p = 0; p < n; ++p) total += cost(p);
+  plan_.first.assign(R + 1, n);
+  plan_.first[0] = 0;
+  double acc = 0.0;
+  std::size_t r = 1;
+  for (std::size_t p = 0; p < n && r < R; ++p) {
+    // Cut before p once the work so far reaches r / R of the total.
+    while (r < R && acc >= total * static_cast<double>(r) / static_cast<double>(R)) plan_.first[r++] = p;
+    acc += cost(p);
+  }
+  plan_.late.assign(n, 0);
+  for (std::size_t q = 0; q < R; ++q) {
+    const std::size_t lo = plan_.first[q];
+    const std::size_t hi = plan_.first[q + 1];
+    for (std::size_t k = u(off[lo]); k < u(off[hi]); ++k) {
+      const auto j = u(partner[k]);
+      if (j < lo || j >= hi) plan_.late[j] = 1;
+    }
+  }
+  plan_.mode.resize(np);
+  for (std::size_t k = 0; k < np; ++k) {
+    const std::uint8_t li = plan_.late[u(list_.owner[k])];
+    const std::uint8_t lj = plan_.late[u(partner[k])];
+    plan_.mode[k] = static_cast<std::uint8_t>((li ? 0 : kSumOwner) | (lj ? 0 : kSumPartner) | (li | lj ? kStoreWrench : 0));
+  }
+  plan_.n_particles = n;
+  plan_.n_pairs = np;
+  plan_.stale = false;
+}
+
+void World::stage_reduce(StepContext& ctx) {
+  const std::size_t n = x_.size();
+  const bool walls = !def_.walls.empty();
+  const bool ext = !f_ext_.empty();
+  const bool grav = def_.options.gravity.has_value();
+  double max_delta = ctx.max_overlap;
+  if (!ctx.parallel) {
+    const Vec3 g = grav ? *def_.options.gravity : Vec3::Zero();
+    if (walls || ext || grav) {
+      for (std::size_t p = 0; p < n; ++p) {
+        if (walls) wall_forces(p, ctx, max_delta);
+        if (ext) f_[p] += f_ext_[p];
+        if (grav && !(flags_[p] & (kFrozen | kRemoved))) f_[p] += m_[p] * g;
+      }
+    }
+    ctx.max_overlap = max_delta;
+    return;
+  }
+  // One region over the ranges of the pair loop (plan_): each completes its particles' pair sums
+  // (the late ones from the stored wrenches), adds walls and body forces, and collects the contact
+  // events of the pairs they own and of their wall contacts. Joined in range order, the events
+  // are those of the serial pass (pairs in list order, which is owner order, then walls by
+  // particle), and the first error is that of the lowest particle, as the serial pass throws it.
+  if (def_.options.contact_events) size_wall_touch_prev();
+  const std::size_t R = plan_.ranges();
+  if (scratch_.size() < R) scratch_.resize(R);
+#pragma omp parallel num_threads(ctx.threads) reduction(max : max_delta)
+  {
+    const auto T = static_cast<std::size_t>(omp_get_num_threads());
+    for (auto r = static_cast<std::size_t>(omp_get_thread_num()); r < R; r += T)
+      reduce_range(plan_.first[r], plan_.first[r + 1], ctx, max_delta, scratch_[r]);
+  }
+  scratch_used_ = R;
+  for (std::size_t t = 0; t < R; ++t) {
+    if (scratch_[t].error) std::rethrow_exception(std::exchange(scratch_[t].error, nullptr));
+  }
+  if (def_.options.contact_events) {
+    for (std::size_t t = 0; t < R; ++t)
+      events_.insert(events_.end(), scratch_[t].pair_events.begin(), scratch_[t].pair_events.end());
+    for (std::size_t wi = 0; wi < def_.walls.size(); ++wi) {
+      for (std::size_t t = 0; t < R; ++t)
+        events_.insert(events_.end(), scratch_[t].wall_events[wi].begin(), scratch_[t].wall_events[wi].end());
+    }
+  }
+  ctx.max_overlap = max_delta;
+}
+
+void World::reduce_range(std::size_t lo, std::size_t hi, StepContext& ctx, double& max_delta, ThreadScratch& s) {
+  const std::size_t nw = def_.walls.size();
+  const bool ext = !f_ext_.empty();
+  const bool grav = def_.options.gravity.has_value();
+  const Vec3 g = grav ? *def_.options.gravity : Vec3::Zero();
+  const bool events = def_.options.contact_events;
+  const int* off = list_.incidence_offsets.data();
+  const int* inc = list_.incidence.data();
+  // Raw views, so that the pushes below do not make the compiler reload every vector's data.
+  struct WallView {
+    const ContactHistory* hist;
+    std::uint8_t* prev;
+    const double* power;  // null unless the wall moves this step
+  };
+  std::vector<WallView> view(nw);
+  for (std::size_t wi = 0; wi < nw; ++wi) {
+    const bool moving = moving_walls_ && !wall_at_rest(wall_now_[wi]);
+    view[wi] = WallView{wall_hist_[wi].data(), events ? wall_touch_prev_[wi].data() : nullptr,
+                        moving ? wall_power_[wi].data() : nullptr};
+  }
+  const std::uint8_t* track = track_.data();
+  s.wall_events.resize(nw);
+  s.powered.resize(nw);
+  for (std::size_t wi = 0; wi < nw; ++wi) {
+    s.wall_events[wi].clear();
+    s.powered[wi].clear();
+  }
+  const std::uint8_t* late = plan_.late.data();
+  for (std::size_t p = lo; p < hi; ++p) {
+    if (late[p]) {
+      // Its pairs in ascending order, as the serial loop adds them.
+      Vec3 f = Vec3::Zero();
+      Vec3 t = Vec3::Zero();
+      for (int e = off[p]; e < off[p + 1]; ++e) {
+        const int entry = inc[e];
+        const auto k = static_cast<std::size_t>(entry >> 1);
+        if (entry & 1) {
+          f -= pair_f_[k];
+          t += pair_tj_[k];
+        } else {
+          f += pair_f_[k];
+          t += pair_ti_[k];
+        }
+      }
+      f_[p] = f;
+      t_[p] = t;
+    }
+    if (nw > 0) {
+      try {
+        wall_forces(p, ctx, max_delta);
+      } catch (...) {
+        s.error = std::current_exception();
+        return;
+      }
+    }
+    const bool live = !(flags_[p] & (kFrozen | kRemoved));
+    if (ext) f_[p] += f_ext_[p];
+    if (grav && live) f_[p] += m_[p] * g;
+    for (std::size_t wi = 0; wi < nw; ++wi) {
+      const WallView& wv = view[wi];
+      // The work of the moving walls sums only nonzero powers (add_wall_work_parallel).
+      if (wv.power && live && wv.power[p] != 0.0) s.powered[wi].push_back(static_cast<int>(p));
+      if (!events) continue;
+      // As record_wall_events_and_work, for particle p.
+      const std::uint8_t tc = wv.hist[p].touching ? 1 : 0;
+      if (tc == wv.prev[p]) continue;
+      wv.prev[p] = tc;
+      if (!track[p]) continue;
+      s.wall_events[wi].push_back(wall_event(p, wi, ctx.step, tc != 0));
+    }
+  }
+}
+
+// The serial sum of record_wall_events_and_work runs over every particle in ascending order; a
+// term of +-0 leaves a sum unchanged (x + 0 = x, and the sum starts at +0, so +0 + -0 = +0 is
+// the serial result too), so summing only the nonzero terms, in the same order, gives its bits.
+void World::add_wall_work_parallel(const StepContext& ctx) {
+  for (std::size_t wi = 0; wi < def_.walls.size(); ++wi) {
+    if (wall_at_rest(wall_now_[wi])) continue;
+    double power = 0.0;
+    const std::vector<double>& pw = wall_power_[wi];
+    for (std::size_t t = 0; t < scratch_used_; ++t) {
+      for (const int p : scratch_[t].powered[wi]) power += pw[u(p)];
+    }
+    wall_work_[wi] += power * ctx.dt;
+  }
+}
+
+}  // namespace admix::dem
