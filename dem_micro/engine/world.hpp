@@ -88,7 +88,9 @@ struct WorldOptions {
   std::optional<Vec3> gravity;      // m/s^2; none unless a scene asks
   std::optional<Domain> domain;     // none: unbounded
   int threads = 1;                  // OpenMP threads for large scenes; 0 = omp_get_max_threads()
-  std::size_t parallel_min_particles = 4000;  // below this the serial path runs (no OpenMP overhead)
+  // Below this the serial path runs (no OpenMP overhead): two threads give 1.35x on the 1260
+  // particles of configs/mix/couette_small.toml (BENCHMARKS.md, "couette_small on two threads").
+  std::size_t parallel_min_particles = 1000;
   // Contact begin/end events (World::events): off unless a scene counts collisions. With
   // event_species non-empty only pairs with at least one particle of a listed species (a body's
   // sub-spheres have the body's species) and wall contacts of such particles are recorded.
