@@ -465,6 +465,9 @@ class World {
   static void set_displacements(StepContext& ctx, const Displacements& moved);
   [[noreturn]] void throw_velocity_error(const StepContext& ctx) const;
   void rebuild(StepContext& ctx);
+  // The contact model of each listed pair and the law the pair loop is compiled for (after a
+  // rebuild and after a restore).
+  void assign_pair_models();
   void wall_forces(std::size_t p, StepContext& ctx, double& max_delta);
   // After a force evaluation: contact events (pairs, walls) and, when time advanced, the work of
   // the moving walls. Nothing runs unless events are on or a wall moves.

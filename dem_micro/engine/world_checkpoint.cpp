@@ -195,10 +195,8 @@ void World::load_state(std::span<const std::uint8_t> bytes) {
   }
   if (!r.done()) throw std::invalid_argument("checkpoint: trailing bytes after the world state");
   // Derived per-pair data of the restored list, as rebuild() makes it.
-  pair_model_.resize(np);
+  assign_pair_models();  // and the law the pair loop runs (a restored world has not been rebuilt)
   pair_state_.clear();  // the pair loop's state between its stages: not evaluated since the restore
-  for (std::size_t q = 0; q < np; ++q)
-    pair_model_[q] = static_cast<int>(model_index(u(list_.owner[q]), u(list_.partner[q])));
   if (uses_parallel_path()) {
     list_.build_incidence(x_.size());
     pair_ti_.assign(np, Vec3::Zero());

@@ -34,23 +34,28 @@ StepContext World::make_context() const {
   return ctx;
 }
 
+// The contact model of a pair is fixed between rebuilds (species and frozen flags change only
+// through calls that force a rebuild); the pair loop is compiled for the one law of the listed
+// pairs, else for AnyLaw.
+void World::assign_pair_models() {
+  const std::size_t np = list_.size();
+  pair_model_.resize(np);
+  for (std::size_t k = 0; k < np; ++k) {
+    pair_model_[k] = static_cast<int>(model_index(u(list_.owner[k]), u(list_.partner[k])));
+  }
+  pair_laws_mixed_ = false;
+  pair_law_ = np > 0 ? models_[u(pair_model_[0])].cs.law.kind : ContactLawKind::Jkr;
+  for (std::size_t k = 1; k < np && !pair_laws_mixed_; ++k)
+    pair_laws_mixed_ = models_[u(pair_model_[k])].cs.law.kind != pair_law_;
+}
+
 void World::rebuild(StepContext& ctx) {
   list_.build(NeighborInput{x_, r_, flags_, skin_, bodies_.empty() ? std::span<const int>{} : std::span<const int>(body_of_),
                             shell_});
   if (ctx.parallel) list_.build_incidence(x_.size());
   x_build_ = x_;
   const std::size_t np = list_.size();
-  // The contact model of a pair is fixed between rebuilds (species and frozen flags change only
-  // through calls that force a rebuild).
-  pair_model_.resize(np);
-  for (std::size_t k = 0; k < np; ++k) {
-    pair_model_[k] = static_cast<int>(model_index(u(list_.owner[k]), u(list_.partner[k])));
-  }
-  // The law the pair loop is compiled for: the one law of the listed pairs, else AnyLaw.
-  pair_laws_mixed_ = false;
-  pair_law_ = np > 0 ? models_[u(pair_model_[0])].cs.law.kind : ContactLawKind::Jkr;
-  for (std::size_t k = 1; k < np && !pair_laws_mixed_; ++k)
-    pair_laws_mixed_ = models_[u(pair_model_[k])].cs.law.kind != pair_law_;
+  assign_pair_models();
   pair_f_.assign(np, Vec3::Zero());
   pair_delta_.assign(np, 0.0);
   pair_state_.clear();  // the pairs of the new list have not been evaluated

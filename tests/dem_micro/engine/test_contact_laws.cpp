@@ -5,6 +5,8 @@
 //   * the pair loop compiled for mixed laws (AnyLaw) gives the same bits as the loops compiled
 //     for one law: two clusters far apart, one JKR and one linear spring-dashpot, in one world
 //     against each alone;
+//   * a world restored from a checkpoint runs its pairs with their own laws: mixed laws, and one
+//     law other than JKR, continue with the bits of the uninterrupted run;
 //   * a head-on impact of linear spring-dashpot spheres in the engine rebounds with the
 //     requested restitution (within 1 %), a sphere on a wall as well, and its skin does not
 //     follow a break range it does not have.
@@ -79,6 +81,36 @@ TEST(ContactLaws, MixedLawLoopGivesTheBitsOfTheSingleLawLoops) {
     EXPECT_EQ(both.omega(p), only_jkr.omega(p)) << p;
     EXPECT_EQ(both.position(n + p), only_lin.position(p)) << p;
     EXPECT_EQ(both.omega(n + p), only_lin.omega(p)) << p;
+  }
+}
+
+// A restored world has not been rebuilt: the law its pair loop runs must come from the restored
+// list (a linear-only world run with the JKR kernel would take zero JKR parameters).
+TEST(ContactLaws, RestoredWorldRunsItsPairsWithTheirOwnLaws) {
+  const Species jkr = primary(0.02, 0.5, 0.5, 0.05);
+  const Species lin = with_law(primary(0.0, 0.5, 0.5, 0.05), ContactLawKind::LinearSpringDashpot);
+  const WorldOptions opt{.dt = 5e-9, .skin = 2.5e-7};
+  for (const bool mixed : {true, false}) {
+    auto make = [&] {
+      World w(WorldDef{.species = {jkr, lin}, .options = opt});
+      if (mixed) add_cluster(w, 0, 0.0, 7);
+      add_cluster(w, 1, 1e-4, 8);
+      return w;
+    };
+    World straight = make();
+    straight.run(20);
+    ASSERT_GT(straight.n_touching(), 20u) << mixed;  // saved with the blocks in contact
+    const std::vector<std::uint8_t> state = straight.save_state();
+    straight.run(1500);
+    World resumed = make();
+    resumed.load_state(state);
+    resumed.run(1500);
+    ASSERT_EQ(resumed.n_particles(), straight.n_particles());
+    for (std::size_t p = 0; p < straight.n_particles(); ++p) {
+      const int id = static_cast<int>(p);
+      ASSERT_EQ(resumed.position(id), straight.position(id)) << "mixed " << mixed << ", particle " << p;
+      ASSERT_EQ(resumed.omega(id), straight.omega(id)) << "mixed " << mixed << ", particle " << p;
+    }
   }
 }
 
