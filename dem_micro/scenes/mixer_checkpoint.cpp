@@ -10,7 +10,10 @@
 
 namespace admix::dem::mixer {
 namespace {
-constexpr std::uint64_t kCheckpointMagic = 0x61646d69786d6978ULL;  // "admixmix"
+// The format is in the magic: "admixmx2" since the collision counter keeps each touch's end
+// (format 1, "admixmix", held contact begins only).
+constexpr std::uint64_t kCheckpointMagic = 0x61646d69786d7832ULL;      // "admixmx2"
+constexpr std::uint64_t kCheckpointMagicFormat1 = 0x61646d69786d6978ULL;  // "admixmix"
 
 }  // namespace
 
@@ -97,7 +100,10 @@ void Drive::save(ByteWriter& w) const {
 
 void Drive::resume(const std::vector<std::uint8_t>& checkpoint) {
   ByteReader r(checkpoint);
-  if (r.get<std::uint64_t>() != kCheckpointMagic) fail("the resume file is not a mixer checkpoint");
+  const auto magic = r.get<std::uint64_t>();
+  if (magic == kCheckpointMagicFormat1)
+    fail("the checkpoint is of an older format (1, before collisions were told from contact begins): run the mixer again");
+  if (magic != kCheckpointMagic) fail("the resume file is not a mixer checkpoint");
   if (r.get<std::vector<double>>() != identity())
     fail("the checkpoint belongs to another mixer definition (particles, time step, times, seed or collision rule differ)");
   world_.load_state(r.get<std::vector<std::uint8_t>>());

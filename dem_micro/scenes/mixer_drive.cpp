@@ -61,6 +61,13 @@ Drive::Drive(const MixerDef& d, World& world, const MixerLayout& layout, bool wi
 }
 
 void Drive::start() {
+  // Touches present when the drive starts go on into it: the counter follows them, uncounted.
+  std::vector<ContactEvent> touching;
+  for (const ContactInfo& c : world_.contacts(true))
+    touching.push_back(ContactEvent{world_.step_count(), c.i, c.j, true, 0.0});
+  for (const WallContactInfo& c : world_.wall_contacts())
+    touching.push_back(ContactEvent{world_.step_count(), c.particle, -1 - c.wall, true, 0.0});
+  counter_.prime(touching);
   sample(true);
   frame();
 }

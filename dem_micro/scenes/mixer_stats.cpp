@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 namespace admix::dem {
 namespace {
@@ -22,10 +23,13 @@ CollisionCounter::CollisionCounter(const MixerLayout& layout, int n_carriers, st
       ac_begins_by_size_(cluster_edges_.size() - 1, 0),
       open_by_size_(cluster_edges_.size() - 1, 0),
       exposure_by_size_(cluster_edges_.size() - 1, 0) {
-  std::set<int> stand_ins;
+  // A stand-in's size in the gap rule: the volume-equivalent radius of its spheres (the sphere
+  // itself for an equivalent sphere, not one primary of a rigid clump).
+  std::map<int, double> r3;
   for (std::size_t p = 0; p < layout_.role.size(); ++p)
-    if (layout_.role[p] == static_cast<int>(Role::StandIn)) stand_ins.insert(layout_.agglomerate_of[p]);
-  n_stand_ins_ = static_cast<int>(stand_ins.size());
+    if (layout_.role[p] == static_cast<int>(Role::StandIn)) r3[layout_.agglomerate_of[p]] += std::pow(layout_.radius[p], 3);
+  n_stand_ins_ = static_cast<int>(r3.size());
+  for (const auto& [a, v] : r3) stand_in_radius_[a] = std::cbrt(v);
 }
 
 std::size_t CollisionCounter::size_bin(int size) const {
@@ -52,7 +56,7 @@ void CollisionCounter::set_clusters(const Attachment& a) {
 }
 
 CollisionCounter::Begin CollisionCounter::touch(TouchMap& m, std::pair<int, int> key, const ContactEvent& e,
-                                                double radius) const {
+                                                double radius) {
   Touch& t = m[key];
   if (!e.begin) {
     // A contact that was touching before the drive may end in it (its count starts at 0).
@@ -64,6 +68,9 @@ CollisionCounter::Begin CollisionCounter::touch(TouchMap& m, std::pair<int, int>
     return Begin::None;
   }
   if (++t.touching != 1) return Begin::None;
+  // The last sub-sphere pair let go in this very step and another took over (a multisphere touch
+  // moving from one pair to the next): the same touch, whatever the order of the two events.
+  if (t.end_step == e.step) return Begin::None;
   if (t.end_step < 0) return Begin::Collision;
   // The gap opened since the last touch ended: a flight under constant relative normal
   // acceleration that leaves and returns at the mean u of the two normal speeds peaks at
@@ -74,61 +81,64 @@ CollisionCounter::Begin CollisionCounter::touch(TouchMap& m, std::pair<int, int>
 }
 
 void CollisionCounter::count(std::span<const ContactEvent> events) {
+  for (const ContactEvent& e : events) handle(e, true);
+}
+
+void CollisionCounter::prime(std::span<const ContactEvent> touching) {
+  for (const ContactEvent& e : touching) handle(e, false);
+}
+
+void CollisionCounter::handle(const ContactEvent& e, bool tally) {
   const auto& carrier_of = layout_.carrier_of;
   const auto& carrier_r = layout_.carrier_radius;
   // One more contact begin of a class and, when it is a collision, one more collision.
-  auto add = [](Begin b, double speed, std::vector<double>& begins, std::vector<double>& collisions) {
-    if (b == Begin::None) return;
-    begins.push_back(speed);
-    if (b == Begin::Collision) collisions.push_back(speed);
+  auto add = [&](Begin b, std::vector<double>& begins, std::vector<double>& collisions) {
+    if (b == Begin::None || !tally) return;
+    begins.push_back(std::abs(e.normal_speed));
+    if (b == Begin::Collision) collisions.push_back(std::abs(e.normal_speed));
   };
-  auto add_impact = [&](Begin b, int size, double speed) {
-    if (b == Begin::None) return;
-    ac_begin_speed_.push_back(speed);
-    ++ac_begins_by_size_[size_bin(size)];
-    if (b != Begin::Collision) return;
-    ac_speed_.push_back(speed);
-    ++ac_by_size_[size_bin(size)];
-  };
-  for (const ContactEvent& e : events) {
-    const double speed = std::abs(e.normal_speed);
-    const int ci = carrier_of[uz(e.i)];
-    if (e.j < 0) {  // a wall
-      if (ci >= 0) add(touch(cw_touching_, {ci, -1 - e.j}, e, carrier_r[uz(ci)]), speed, cw_begin_speed_, cw_speed_);
-      continue;
-    }
-    const int cj = carrier_of[uz(e.j)];
-    if (ci >= 0 && cj >= 0) {
-      if (ci != cj)
-        add(touch(cc_touching_, {std::min(ci, cj), std::max(ci, cj)}, e, std::min(carrier_r[uz(ci)], carrier_r[uz(cj)])),
-            speed, cc_begin_speed_, cc_speed_);
-      continue;
-    }
-    if (ci < 0 && cj < 0) continue;
-    const int carrier = ci >= 0 ? ci : cj;
-    const int q = ci >= 0 ? e.j : e.i;
-    const double r = std::min(carrier_r[uz(carrier)], layout_.radius[uz(q)]);
-    const int role = layout_.role[uz(q)];
-    if (role == static_cast<int>(Role::StandIn)) {
-      add_impact(touch(sc_touching_, {layout_.agglomerate_of[uz(q)], carrier}, e, r), stand_in_size_, speed);
-      continue;
-    }
-    // Drug and fines: every touch of a particle and a carrier is followed (its end opens the gap
-    // test of the next), an impact only where the particle was free at the last sample.
-    const Begin b = touch(fc_touching_, {q, carrier}, e, r);
-    if (b == Begin::None || owner_.empty() || owner_[uz(q)] >= 0) continue;
-    const int label = free_cluster_[uz(q)];
-    if (label < 0) continue;
-    const int size = free_cluster_size_[uz(label)];
-    if (seen_this_interval_.insert({label, carrier}).second) {
-      ac_begin_speed_.push_back(speed);
+  // An impact of a cluster of `size` on a carrier: a contact begin and, maybe, a collision.
+  auto add_impact = [&](bool begin, bool collision, int size) {
+    if (begin) {
+      ac_begin_speed_.push_back(std::abs(e.normal_speed));
       ++ac_begins_by_size_[size_bin(size)];
     }
-    if (b == Begin::Collision && hit_this_interval_.insert({label, carrier}).second) {
-      ac_speed_.push_back(speed);
+    if (collision) {
+      ac_speed_.push_back(std::abs(e.normal_speed));
       ++ac_by_size_[size_bin(size)];
     }
+  };
+  const int ci = carrier_of[uz(e.i)];
+  if (e.j < 0) {  // a wall
+    if (ci >= 0) add(touch(cw_touching_, {ci, -1 - e.j}, e, carrier_r[uz(ci)]), cw_begin_speed_, cw_speed_);
+    return;
   }
+  const int cj = carrier_of[uz(e.j)];
+  if (ci >= 0 && cj >= 0) {
+    if (ci != cj)
+      add(touch(cc_touching_, {std::min(ci, cj), std::max(ci, cj)}, e, std::min(carrier_r[uz(ci)], carrier_r[uz(cj)])),
+          cc_begin_speed_, cc_speed_);
+    return;
+  }
+  if (ci < 0 && cj < 0) return;
+  const int carrier = ci >= 0 ? ci : cj;
+  const int q = ci >= 0 ? e.j : e.i;
+  if (layout_.role[uz(q)] == static_cast<int>(Role::StandIn)) {
+    const int a = layout_.agglomerate_of[uz(q)];
+    const Begin b = touch(sc_touching_, {a, carrier}, e, std::min(carrier_r[uz(carrier)], stand_in_radius_.at(a)));
+    if (tally) add_impact(b != Begin::None, b == Begin::Collision, stand_in_size_);
+    return;
+  }
+  // Drug and fines: every touch of a particle and a carrier is followed (its end opens the gap
+  // test of the next), an impact only where the particle was free at the last sample, counted
+  // once per cluster, carrier and interval.
+  const Begin b = touch(fc_touching_, {q, carrier}, e, std::min(carrier_r[uz(carrier)], layout_.radius[uz(q)]));
+  if (!tally || b == Begin::None || owner_.empty() || owner_[uz(q)] >= 0) return;
+  const int label = free_cluster_[uz(q)];
+  if (label < 0) return;
+  const bool first_begin = seen_this_interval_.insert({label, carrier}).second;
+  const bool first_hit = b == Begin::Collision && hit_this_interval_.insert({label, carrier}).second;
+  add_impact(first_begin, first_hit, free_cluster_size_[uz(label)]);
 }
 
 records::SpeedHistogram speed_histogram(const std::string& pair_class, std::span<const double> speeds,

@@ -8,9 +8,12 @@
 //   normal acceleration leaving and returning at the mean u of the separation speed at the end of
 //   the previous touch and the approach speed at this one, h = u dt / 4 over the time dt apart
 //   (exact for a hop under gravity or a steady push; the sphere's ballistic apex e^2 v^2 / 2g);
-//   a touch with h <= merge_gap_fraction x the smaller radius of the two is the previous
+//   a touch with h <= merge_gap_fraction x the smaller radius of the two (a stand-in's: its
+//   volume-equivalent radius) is the previous
 //   collision going on (sliding, rolling, resting contacts that flicker open and shut, bounces
-//   too small to part the surfaces), the first touch of a pair in the drive is a collision.
+//   too small to part the surfaces), the first touch of a pair in the drive is a collision;
+//   touches present when the drive starts go on (prime), and a touch that passes from one
+//   sub-sphere pair to another within a step stays one touch.
 // The pair classes:
 //   * carrier-carrier, carrier-wall: per pair of carriers, per carrier and wall;
 //   * cluster-carrier: a drug or fines particle that was free at the last sample (attached to no
@@ -53,6 +56,8 @@ class CollisionCounter {
   // Free clusters at the sample that opens the next interval.
   void set_clusters(const Attachment& a);
   void count(std::span<const ContactEvent> events);
+  // The touches present when the drive starts (as begin events): they go on, and are not counted.
+  void prime(std::span<const ContactEvent> touching);
   [[nodiscard]] records::CollisionStats finish(double duration_s, const std::string& mode) const;
   // Checkpoints: everything counted so far.
   void save(ByteWriter& w) const;
@@ -67,7 +72,8 @@ class CollisionCounter {
   };
   using TouchMap = std::map<std::pair<int, int>, Touch>;
   enum class Begin { None, Contact, Collision };  // what an event starts
-  Begin touch(TouchMap& m, std::pair<int, int> key, const ContactEvent& e, double radius) const;
+  Begin touch(TouchMap& m, std::pair<int, int> key, const ContactEvent& e, double radius);
+  void handle(const ContactEvent& e, bool tally);  // one event; tally false: follow the touch only
   std::size_t size_bin(int size) const;  // the cluster-size bin of a size (clamped to the bins)
   const MixerLayout& layout_;
   int n_carriers_;
@@ -82,6 +88,7 @@ class CollisionCounter {
   std::vector<double> cc_speed_, cw_speed_, ac_speed_, cc_begin_speed_, cw_begin_speed_, ac_begin_speed_;
   std::vector<long long> ac_by_size_, ac_begins_by_size_;
   int n_stand_ins_ = 0;
+  std::map<int, double> stand_in_radius_;   // per stand-in agglomerate, m
   std::vector<long long> open_by_size_;     // free clusters per size bin at the last sample
   std::vector<long long> exposure_by_size_; // their sum over the intervals closed so far
   long long intervals_ = 0;

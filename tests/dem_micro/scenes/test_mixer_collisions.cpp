@@ -2,8 +2,9 @@
 // Collisions told from contact begins (mixer_stats.hpp) on engine runs with an analytic answer: a
 // sphere dropped on a plate with restitution e collides at each bounce whose apex e^(2k) h0 clears
 // the rule's gap (the later, smaller bounces are re-touches of the last collision), a sphere
-// resting or sliding on a vibrating plate chatters but collides once, and the pair classes and
-// pairs keep their own histories.
+// resting or sliding on a vibrating plate chatters but collides once, the pair classes and pairs
+// keep their own histories (across a checkpoint too), a touch handed from one sub-sphere pair to
+// another is one touch, and touches present at the drive's start are not collisions.
 #include "dem_micro/dem.hpp"
 #include "dem_micro/scenes/mixer_stats.hpp"
 
@@ -161,17 +162,77 @@ TEST(MixerCollisions, PairClassesAndPairsKeepTheirOwnHistories) {
   EXPECT_DOUBLE_EQ(s.carrier_wall_contact_rate_per_s, 3.0 / 2);
   EXPECT_DOUBLE_EQ(s.cluster_carrier_rate_per_s[1], 2.0 / 2);
   EXPECT_DOUBLE_EQ(s.collision_gap_fraction, 0.01);
-  // Checkpointed and restored, the counter goes on as if never stopped.
+  // Checkpointed and restored, the counter goes on as if never stopped: saved right after two
+  // touches ended, the re-touches after the restore are judged by the saved end step (carriers
+  // 0-1: 10 steps later, the same collision; a lost end would make it a first touch) and end
+  // speed (wall 1: 1000 steps after leaving at 0.1 m/s, 1.25 um apart; a lost speed gives no
+  // gap), and the restored interval keeps the cluster's impact on carrier 0 counted once.
+  const std::vector<ContactEvent> ends{{40050, 0, 2, false, -0.1}, {40100, 0, -2, false, -0.1}};
+  cc.count(ends);
   ByteWriter w;
   cc.save(w);
   CollisionCounter back(L, 2, {0.0, 1.0}, {1, 2, 10}, 0, CollisionRule{dt, 0.01});
   ByteReader r(w.bytes());
   back.load(r);
-  const std::vector<ContactEvent> more{{40050, 0, 2, false, -0.1}, {40060, 0, 2, true, 0.001}};  // a re-touch
+  const std::vector<ContactEvent> more{{40060, 0, 2, true, 0.001}, {41100, 0, -2, true, 0.0}, {41200, 4, 0, true, 0.05}};
   cc.count(more);
   back.count(more);
-  EXPECT_EQ(back.finish(1.0, "full").speed_by_class[0].n_contact_begins, 4);
-  EXPECT_EQ(back.finish(1.0, "full").speed_by_class[0].n_events, 2);
+  const records::CollisionStats a = cc.finish(1.0, "full");
+  const records::CollisionStats b = back.finish(1.0, "full");
+  EXPECT_EQ(b.speed_by_class[0].n_contact_begins, 4);
+  EXPECT_EQ(b.speed_by_class[0].n_events, 2);
+  EXPECT_EQ(b.speed_by_class[1].n_contact_begins, 4);
+  EXPECT_EQ(b.speed_by_class[1].n_events, 3);
+  EXPECT_EQ(b.speed_by_class[2].n_events, 2);
+  EXPECT_DOUBLE_EQ(b.carrier_carrier_rate_per_s, a.carrier_carrier_rate_per_s);
+  EXPECT_DOUBLE_EQ(b.carrier_wall_rate_per_s, a.carrier_wall_rate_per_s);
+  EXPECT_DOUBLE_EQ(b.agglomerate_carrier_rate_per_s, a.agglomerate_carrier_rate_per_s);
+  EXPECT_DOUBLE_EQ(b.carrier_carrier_contact_rate_per_s, a.carrier_carrier_contact_rate_per_s);
+  EXPECT_DOUBLE_EQ(b.carrier_wall_contact_rate_per_s, a.carrier_wall_contact_rate_per_s);
+  EXPECT_DOUBLE_EQ(b.agglomerate_carrier_contact_rate_per_s, a.agglomerate_carrier_contact_rate_per_s);
+  EXPECT_EQ(b.cluster_carrier_rate_per_s, a.cluster_carrier_rate_per_s);
+  EXPECT_EQ(b.cluster_carrier_contact_rate_per_s, a.cluster_carrier_contact_rate_per_s);
+  EXPECT_EQ(b.free_clusters_per_carrier, a.free_clusters_per_carrier);
+  EXPECT_EQ(b.speed_probability, a.speed_probability);
+  ASSERT_EQ(b.speed_by_class.size(), a.speed_by_class.size());
+  for (std::size_t k = 0; k < a.speed_by_class.size(); ++k) {
+    EXPECT_EQ(b.speed_by_class[k].n_events, a.speed_by_class[k].n_events) << k;
+    EXPECT_EQ(b.speed_by_class[k].n_contact_begins, a.speed_by_class[k].n_contact_begins) << k;
+    EXPECT_EQ(b.speed_by_class[k].probability, a.speed_by_class[k].probability) << k;
+    EXPECT_EQ(b.speed_by_class[k].contact_probability, a.speed_by_class[k].contact_probability) << k;
+    EXPECT_DOUBLE_EQ(b.speed_by_class[k].mean_m_s, a.speed_by_class[k].mean_m_s) << k;
+  }
+}
+
+// Multisphere carriers 0 (particles 0, 1) and 1 (particle 2): a touch that passes from one
+// sub-sphere pair to another within one step is one touch, in either order of the two events,
+// and a touch present when the drive starts (primed) goes on uncounted.
+TEST(MixerCollisions, HandoverWithinAStepAndTouchesAtTheStartAreOneTouch) {
+  MixerLayout L;
+  L.radius = {kR, kR, kR};
+  L.role = {0, 0, 0};
+  L.carrier_of = {0, 0, 1};
+  L.agglomerate_of = {-1, -1, -1};
+  L.carrier_radius = {kR, kR};
+  const double dt = 1e-7;
+  auto counted = [&](const std::vector<ContactEvent>& primed, const std::vector<ContactEvent>& ev) {
+    CollisionCounter cc(L, 2, {0.0, 1.0}, {1, 2}, 0, CollisionRule{dt, 0.01});
+    cc.prime(primed);
+    cc.count(ev);
+    const records::SpeedHistogram& h = cc.finish(1.0, "full").speed_by_class[0];
+    return std::pair<long long, long long>{h.n_contact_begins, h.n_events};
+  };
+  using P = std::pair<long long, long long>;
+  EXPECT_EQ(counted({}, {{10, 0, 2, true, 0.01}, {100, 0, 2, false, -0.001}, {100, 1, 2, true, 0.001}}), P(1, 1));
+  EXPECT_EQ(counted({}, {{10, 0, 2, true, 0.01}, {100, 1, 2, true, 0.001}, {100, 0, 2, false, -0.001}}), P(1, 1));
+  // Without the handover rule the first order would count a second contact begin:
+  EXPECT_EQ(counted({}, {{10, 0, 2, true, 0.01}, {100, 0, 2, false, -0.001}, {101, 1, 2, true, 0.001}}), P(2, 1));
+  // Touching at the start through sub-sphere 0; sub-sphere 1 touches as well, both let go, and the
+  // carriers meet again 40000 steps later at 0.05 m/s (50 um apart): one collision.
+  const std::vector<ContactEvent> later{{10, 1, 2, true, 0.01}, {20, 0, 2, false, -0.05}, {30, 1, 2, false, -0.05},
+                                        {40030, 0, 2, true, 0.05}};
+  EXPECT_EQ(counted({{0, 0, 2, true, 0.0}}, later), P(1, 1));
+  EXPECT_EQ(counted({}, later), P(2, 2));  // unprimed, the second sub-sphere pair's touch is a first touch
 }
 
 }  // namespace
