@@ -3,7 +3,10 @@
 # The effect of the choices that keep configs/mix/couette_small.toml small (its header lists
 # them) on the blend metrics and the collision statistics: the shipped config and one variant per
 # choice, each changed from the shipped config by --set alone, the same seeds, one thread each:
-#   shipped      drug E 10 MPa, 60 carriers, 60 agglomerates of 20 primaries, 0.25 mm gap and height
+#   shipped      drug E 10 MPa, 60 carriers, 60 agglomerates of 20 primaries, 0.25 mm gap and
+#                height, carrier-carrier work of adhesion 1e-4 J/m^2 (free-flowing carriers)
+#   carrier_cohesive  carrier-carrier work of adhesion 0.01 J/m^2 (Bond number 150: the carriers
+#                set into rafts while settling)
 #   drug_E100    drug E 100 MPa (the impact scenes' stiffness; time step sqrt(10) smaller)
 #   load_half    30 agglomerates instead of 60 (half the drug)
 #   prim_10      agglomerates of 10 primaries instead of 20 (same agglomerate count)
@@ -15,8 +18,8 @@
 #
 # Usage: bench/mixer/couette_choices.sh
 # Environment: ADMIX (the admix binary; default build/admix), OUT_DIR (default
-#              /tmp/admix_couette_choices), MIX_TIME (drive, default "10 ms"; the config's is 60 ms),
-#              SETTLE_TIME (default: the config's 10 ms), VARIANTS (default: all five, in the order
+#              /tmp/admix_couette_choices), MIX_TIME (drive, default "10 ms"; the config's is 130 ms),
+#              SETTLE_TIME (default: the config's 10 ms), VARIANTS (default: all six, in the order
 #              above), ANALYSE_ONLY=1 (print the tables from the results already in OUT_DIR).
 set -euo pipefail
 
@@ -24,7 +27,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 ADMIX="${ADMIX:-$ROOT/build/admix}"
 OUT_DIR="${OUT_DIR:-/tmp/admix_couette_choices}"
 MIX_TIME="${MIX_TIME:-10 ms}"
-VARIANTS="${VARIANTS:-shipped drug_E100 load_half prim_10 sparse_cell}"
+VARIANTS="${VARIANTS:-shipped carrier_cohesive drug_E100 load_half prim_10 sparse_cell}"
 CFG="$ROOT/configs/mix/couette_small.toml"
 PY=/usr/bin/python3
 mkdir -p "$OUT_DIR"
@@ -32,6 +35,7 @@ mkdir -p "$OUT_DIR"
 variant_set() {
   case "$1" in
     shipped) ;;
+    carrier_cohesive) echo 'carrier.work_of_adhesion="0.01 J/m^2"' ;;
     drug_E100) echo 'primary.youngs_modulus="100 MPa"' ;;
     load_half) echo 'load.agglomerates=30' ;;
     prim_10) echo 'agglomerate.n_primaries=10' ;;
