@@ -160,6 +160,37 @@ TEST(CollisionStatsIo, BadFilesAreRefusedNamingTheFileWithEveryProblem) {
   EXPECT_THROW(io::write_collision_stats(w, s), std::invalid_argument);
 }
 
+// A result written before collisions were told from contact begins has rates only: its contact
+// rates read as those rates (every begin was counted), its gap fraction as 0, and its cluster
+// contact rates as its cluster rates.
+TEST(CollisionStatsIo, OlderResultsReadTheirRatesAsContactBegins) {
+  const fs::path old = scratch_file("collision_stats", "before_collisions.h5");
+  {
+    io::H5Writer w(old);
+    const std::string g = io::kCollisionStatsGroup;
+    w.group(g);
+    w.attribute(g, "layout_version", std::int64_t{1});
+    w.attribute(g, "mode", std::string("full"));
+    w.attribute(g, "n_carriers", std::int64_t{40});
+    w.attribute(g, "duration_s", 0.25);
+    w.attribute(g, "carrier_carrier_rate_per_s", 120.0);
+    w.attribute(g, "carrier_wall_rate_per_s", 35.5);
+    w.attribute(g, "agglomerate_carrier_rate_per_s", 8.0);
+    w.write(g + "/speed_bin_edges_m_s", std::vector<double>{0.5, 1.5, 3.0});
+    w.write(g + "/speed_probability", std::vector<double>{0.75, 0.25});
+    w.write(g + "/cluster_size_edges", std::vector<std::int64_t>{2, 10, 81});
+    w.write(g + "/cluster_carrier_rate_per_s", std::vector<double>{1.5, 6.5});
+    w.commit();
+  }
+  const records::CollisionStats s = io::read_collision_stats(old);
+  EXPECT_EQ(s.carrier_carrier_contact_rate_per_s, 120.0);
+  EXPECT_EQ(s.carrier_wall_contact_rate_per_s, 35.5);
+  EXPECT_EQ(s.agglomerate_carrier_contact_rate_per_s, 8.0);
+  EXPECT_EQ(s.collision_gap_fraction, 0.0);
+  EXPECT_EQ(s.cluster_carrier_contact_rate_per_s, (std::vector<double>{1.5, 6.5}));
+  EXPECT_TRUE(s.free_clusters_per_carrier.empty());
+}
+
 struct CliRun {
   int rc = -1;
   std::string out, err;
