@@ -53,6 +53,14 @@ export OMP_NUM_THREADS=1
 
 command -v lmp > /dev/null || { echo "impact_vs_lammps: LAMMPS (lmp) not found; scripts/setup.sh installs it" >&2; exit 1; }
 mkdir -p "$OUT_DIR"
+# The runs start in their scene's folder under OUT_DIR: the folders are made absolute here,
+# relative to the directory the script was started from.
+OUT_DIR="$(realpath "$OUT_DIR")"
+BUILD_DIR="$(realpath -m "$BUILD_DIR")"
+if [ -n "$BEFORE_BUILD_DIR" ]; then
+  [ -x "$BEFORE_BUILD_DIR/admix" ] || { echo "impact_vs_lammps: no admix in BEFORE_BUILD_DIR $BEFORE_BUILD_DIR" >&2; exit 1; }
+  BEFORE_BUILD_DIR="$(realpath "$BEFORE_BUILD_DIR")"
+fi
 
 echo "== building admix in $BUILD_DIR"
 if [ ! -f "$BUILD_DIR/build.ninja" ]; then

@@ -26,7 +26,8 @@
 #
 # Usage: bench/mixer/couette_vs_lammps.sh
 # Environment: BUILD_DIR (default build-bench), ADMIX (a binary to use instead of building one), OUT_DIR (default /tmp/admix_mixer_bench),
-#              REPS (default 3), CONFIG (default configs/bench/mixer_couette.toml),
+#              REPS (default 3), CONFIG (default configs/bench/mixer_couette.toml; relative paths are
+#              taken from the directory the script is started in),
 #              ADMIX_SETTINGS (default "auto:auto"), LAMMPS_SETTINGS (default "1e-6:bin", the fastest
 #              style here; BENCHMARKS.md "Mixers" has the scan),
 #              FRESH=1 to prepare the checkpoints again (they are kept in OUT_DIR per setting).
@@ -49,7 +50,12 @@ export OMP_NUM_THREADS=1
 RHO_C=1540; RHO_D=1500   # carrier and drug densities of the config
 
 command -v lmp > /dev/null || { echo "couette_vs_lammps: LAMMPS (lmp) not found; scripts/setup.sh installs it" >&2; exit 1; }
+[ -f "$CONFIG" ] || { echo "couette_vs_lammps: config $CONFIG not found" >&2; exit 1; }
 mkdir -p "$OUT_DIR"
+# admix runs from its setting's folder under OUT_DIR: every path it is given is made absolute here,
+# relative to the directory the script was started from.
+CONFIG="$(realpath "$CONFIG")"
+OUT_DIR="$(realpath "$OUT_DIR")"
 ADMIX="${ADMIX:-}"
 if [ -z "$ADMIX" ]; then
   echo "== building admix in $BUILD_DIR"
@@ -59,6 +65,8 @@ if [ -z "$ADMIX" ]; then
   cmake --build "$BUILD_DIR" --target admix -j2 > "$OUT_DIR/build.log"
   ADMIX="$BUILD_DIR/admix"
 fi
+[ -x "$ADMIX" ] || { echo "couette_vs_lammps: admix binary $ADMIX not found" >&2; exit 1; }
+ADMIX="$(realpath "$ADMIX")"
 
 json_field() { $PY -c "import json,sys; print(json.loads(open(sys.argv[1]).read().strip().splitlines()[-1])[sys.argv[2]])" "$1" "$2"; }
 peak_mb() { awk -F': ' '/Maximum resident set size/ {printf "%.1f", $2 / 1024}' "$1"; }

@@ -468,7 +468,13 @@ class World {
   // The contact model of each listed pair and the law the pair loop is compiled for (after a
   // rebuild and after a restore).
   void assign_pair_models();
+  // The wall contacts of particle p, for the walls within its reach (world_walls.cpp).
   void wall_forces(std::size_t p, StepContext& ctx, double& max_delta);
+  void wall_contact(std::size_t p, std::size_t wi, StepContext& ctx, double& max_delta);
+  // Which walls each particle can reach before the next rebuild, from the positions x_ref the
+  // displacements are measured from (x_build_), and the per-step test that they still hold.
+  void make_wall_reach(std::span<const Vec3> x_ref);
+  void check_wall_reach(const StepContext& ctx);
   // After a force evaluation: contact events (pairs, walls) and, when time advanced, the work of
   // the moving walls. Nothing runs unless events are on or a wall moves.
   void after_forces(const StepContext& ctx, bool advance) {
@@ -552,6 +558,21 @@ class World {
   std::vector<std::vector<Vec3>> wall_f_;
   std::vector<std::vector<double>> wall_delta_;
   std::vector<std::vector<double>> wall_power_;  // F_p . v_wall + M_roll . omega_wall (moving walls only)
+  // The reach of the walls (make_wall_reach): per particle a bit per wall it may touch before the
+  // next rebuild, per wall those particles in ascending order, the wall's point and direction
+  // they were found with and the largest distance of a particle from that point. Walls in
+  // wall_reach_all_ are tested on every particle (beyond kReachWalls walls, all of them).
+  struct WallReachRef {
+    Vec3 point = Vec3::Zero();
+    Vec3 direction = Vec3::UnitZ();
+    double extent = 0.0;
+  };
+  static constexpr std::size_t kReachWalls = 32;
+  std::vector<std::uint32_t> wall_reach_;
+  std::vector<std::vector<int>> wall_reach_list_;
+  std::vector<WallReachRef> wall_reach_ref_;
+  std::uint32_t wall_reach_all_ = 0;
+  double wall_reach_margin_ = 0.0;
 
   std::vector<Body> bodies_;
   std::vector<int> body_of_;            // per particle, -1 for a free sphere

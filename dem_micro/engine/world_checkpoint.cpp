@@ -208,6 +208,8 @@ void World::load_state(std::span<const std::uint8_t> bytes) {
     for (std::size_t q = 0; q < np; ++q) pair_touch_prev_[q] = list_.history[q].touching ? 1 : 0;
   }
   for (std::size_t wi = 0; wi < def_.walls.size(); ++wi) wall_now_[wi] = wall_state(def_.walls[wi], time_);
+  // The walls' reach from the positions the displacements are measured from and the walls of now.
+  if (!def_.walls.empty()) make_wall_reach(x_build_);
 }
 
 }  // namespace admix::dem

@@ -68,6 +68,7 @@ void World::rebuild(StepContext& ctx) {
     pair_ti_.assign(np, Vec3::Zero());
     pair_tj_.assign(np, Vec3::Zero());
   }
+  if (!def_.walls.empty()) make_wall_reach(x_build_);
   list_dirty_ = false;
   ++stats_.rebuilds;
 }
@@ -122,6 +123,8 @@ void World::stage_detect(StepContext& ctx) {
   if (need) {
     rebuild(ctx);
     plan_.stale = true;
+  } else if (!def_.walls.empty()) {
+    check_wall_reach(ctx);
   }
 }
 

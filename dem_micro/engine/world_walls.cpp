@@ -6,19 +6,23 @@
 #include "dem_micro/contact/contact_kernel.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <sstream>
 
 namespace admix::dem {
 namespace {
 
-// True only where wall_gap would give delta < 0 (apart, or outside a finite wall's extent), by
-// a margin of 1e-9 r that covers any difference in rounding between the two evaluations: most
-// particles are far from most walls, and this test (inline, no square root, no normal) lets
-// wall_forces skip them exactly as the delta < 0 test after wall_gap did. Anything closer, or
-// NaN, goes to wall_gap.
-[[gnu::always_inline]] inline bool wall_clearly_apart(const WallDef& w, const WallState& s, const Vec3& x, double r) {
-  const double eps = 1e-9 * r;
+// True only where wall_gap would give delta < -margin (apart by more than margin, or outside a
+// finite wall's extent by more than margin), by a further 1e-9 r that covers any difference in
+// rounding between the two evaluations. With margin 0 it lets wall_forces skip a particle
+// exactly as the delta < 0 test after wall_gap did (inline, no square root, no normal); with
+// margin m it holds as long as the particle and the wall have moved by less than m together
+// (make_wall_reach). Anything closer, or NaN, is not apart. The in-plane extent of a plane is
+// not tested (a plane counts as infinite here).
+[[gnu::always_inline]] inline bool wall_clearly_apart(const WallDef& w, const WallState& s, const Vec3& x, double r,
+                                                      double margin = 0.0) {
+  const double eps = 1e-9 * r + margin;
   const Vec3 rel = x - s.point;
   const double axial = rel.dot(s.direction);
   if (w.kind == WallKind::Plane) return r - axial < -eps;
@@ -45,48 +49,128 @@ ContactEvent World::wall_event(std::size_t p, std::size_t wi, std::int64_t step,
   return ContactEvent{step, static_cast<int>(p), -1 - static_cast<int>(wi), begin, vn};
 }
 
+// The walls a particle can reach before the next rebuild. Every test of wall_clearly_apart is
+// a distance of the particle's centre to a plane, a line or a pair of planes less a constant, so
+// it changes by at most |d| when the particle moves by d, and by at most
+// |dp| + (|x - p| + |dp|) |de| when the wall's point moves by dp and its direction by de (the
+// foot of the particle on the old line or plane moves that far on the new one). A particle
+// clearly apart from a wall by the margin m at the reference (x_ref, the wall then), and not
+// attached to it, is therefore still apart, and wall_forces would skip it, while
+// max |d| + that wall bound < m; the particles outside a wall's reach are skipped without reading
+// their history. Once the bound fails for a wall (a vibrating wall that moved, a drift beyond
+// the skin that the displacement-box test allows) every particle is tested on that wall until
+// the next rebuild, as before. A wall that turns about its own axis moves only by rounding.
+void World::make_wall_reach(std::span<const Vec3> x_ref) {
+  const std::size_t nw = def_.walls.size();
+  const std::size_t n = x_.size();
+  wall_reach_margin_ = skin_ + shell_;
+  wall_reach_all_ = nw > kReachWalls ? ~std::uint32_t{0} : 0;
+  wall_reach_ref_.resize(nw);
+  wall_reach_list_.resize(nw);
+  wall_reach_.assign(n, 0);
+  if (nw > kReachWalls) return;
+  for (std::size_t wi = 0; wi < nw; ++wi) {
+    const WallDef& w = def_.walls[wi];
+    const WallState& ws = wall_now_[wi];
+    WallReachRef& ref = wall_reach_ref_[wi];
+    ref.point = ws.point;
+    ref.direction = ws.direction;
+    ref.extent = 0.0;
+    std::vector<int>& list = wall_reach_list_[wi];
+    list.clear();
+    const ContactHistory* hist = wall_hist_[wi].data();
+    // A contact whose end is not yet recorded as an event (a removed particle's) stays in reach.
+    const std::uint8_t* prev = wi < wall_touch_prev_.size() && wall_touch_prev_[wi].size() == n
+                                   ? wall_touch_prev_[wi].data()
+                                   : nullptr;
+    const auto bit = std::uint32_t{1} << wi;
+    for (std::size_t p = 0; p < n; ++p) {
+      if (!(flags_[p] & kRemoved)) ref.extent = std::max(ref.extent, (x_ref[p] - ws.point).norm());
+      if (!hist[p].touching && !(prev && prev[p]) && wall_clearly_apart(w, ws, x_ref[p], r_[p], wall_reach_margin_))
+        continue;
+      wall_reach_[p] |= bit;
+      list.push_back(static_cast<int>(p));
+    }
+  }
+}
+
+// The walls whose reach no longer holds (make_wall_reach) join wall_reach_all_ until the next rebuild.
+void World::check_wall_reach(const StepContext& ctx) {
+  const std::size_t nw = def_.walls.size();
+  if (nw > kReachWalls) return;
+  const double moved = std::sqrt(ctx.max_displacement2);
+  for (std::size_t wi = 0; wi < nw; ++wi) {
+    const auto bit = std::uint32_t{1} << wi;
+    if (wall_reach_all_ & bit) continue;
+    const WallReachRef& ref = wall_reach_ref_[wi];
+    const WallState& ws = wall_now_[wi];
+    const double dp = (ws.point - ref.point).norm();
+    const double de = (ws.direction - ref.direction).norm();
+    const double bound = moved + dp + (ref.extent + moved + dp) * de;
+    // The relative 1e-12 covers the rounding of the bound itself. NaN fails the test.
+    if (!(bound * (1.0 + 1e-12) < wall_reach_margin_)) wall_reach_all_ |= bit;
+  }
+}
+
+// Particle p against wall wi, the wall's law and its sums. Out of line, so that wall_forces, which
+// returns at once for the most particles (none of the walls within reach), keeps a short frame.
+[[gnu::noinline]] void World::wall_contact(std::size_t p, std::size_t wi, StepContext& ctx,
+                                        double& max_delta) {
+  ContactHistory& h = wall_hist_[wi][p];
+  const WallState& ws = wall_now_[wi];
+  if (wall_clearly_apart(def_.walls[wi], ws, x_[p], r_[p]) && !h.touching) return;
+  const WallGap g = wall_gap(def_.walls[wi], ws, x_[p], r_[p]);
+  if (g.delta < 0.0 && !h.touching) return;
+  const PairModel& mod = wall_model(wi, p);
+  const double li = r_[p] - 0.5 * g.delta;
+  const Vec3 contact_point = x_[p] + li * g.n;
+  // v_rel = v_surface - (v_p + w_p x l_i n): the PairMotion form with wsum = l_i w_p.
+  const Vec3 v_wall = ws.surface_velocity(contact_point);
+  const PairMotion kin{.dv = real3(v_wall - v_[p]), .wsum = real3(li * w_[p]), .w_rel = real3(w_[p] - ws.omega)};
+  const PairMotion damp{.dv = real3(v_wall - vp_[p]), .wsum = real3(li * wp_[p]), .w_rel = real3(wp_[p] - ws.omega)};
+  const ContactResult res = with_law(mod.cs.law.kind, [&](auto law) {
+    return contact_step<decltype(law)>(mod.pm, mod.cs, g.delta, real3(g.n), kin, damp, ctx.dt, h);
+  });
+  wall_delta_[wi][p] = g.delta;
+  if (!res.active) {
+    wall_f_[wi][p].setZero();
+    if (moving_walls_) wall_power_[wi][p] = 0.0;
+    return;
+  }
+  if (moving_walls_) wall_power_[wi][p] = res.force_on_i.dot(v_wall) + res.rolling_torque_on_i.dot(ws.omega);
+  const Vec3 tq = li * g.n.cross(res.force_on_i) + res.rolling_torque_on_i;
+  if (!(g.delta <= def_.options.max_overlap_fraction * mod.cs.R_star) ||
+      !std::isfinite(res.force_on_i.sum() + tq.sum())) {
+    std::ostringstream os;
+    os.precision(9);
+    os << "step " << ctx.step << ": particle " << p << " on wall '" << def_.walls[wi].name << "': "
+       << (std::isfinite(g.delta) ? "runaway overlap" : "non-finite overlap") << " delta = " << g.delta << " m";
+    throw SimulationError(std::isfinite(g.delta) && std::isfinite(res.force_on_i.sum())
+                              ? SimulationError::Kind::RunawayOverlap
+                              : SimulationError::Kind::NonFinite,
+                          ctx.step, static_cast<int>(p), -1, static_cast<int>(wi), os.str());
+  }
+  wall_f_[wi][p] = res.force_on_i;
+  if (g.delta > max_delta) max_delta = g.delta;
+  f_[p] += res.force_on_i;
+  t_[p] += tq;
+}
+
+// The walls within the particle's reach, in ascending order (the order of its force sums).
 void World::wall_forces(std::size_t p, StepContext& ctx, double& max_delta) {
   if (flags_[p] & (kFrozen | kRemoved)) return;
-  for (std::size_t wi = 0; wi < def_.walls.size(); ++wi) {
-    ContactHistory& h = wall_hist_[wi][p];
-    const WallState& ws = wall_now_[wi];
-    if (wall_clearly_apart(def_.walls[wi], ws, x_[p], r_[p]) && !h.touching) continue;
-    const WallGap g = wall_gap(def_.walls[wi], ws, x_[p], r_[p]);
-    if (g.delta < 0.0 && !h.touching) continue;
-    const PairModel& mod = wall_model(wi, p);
-    const double li = r_[p] - 0.5 * g.delta;
-    const Vec3 contact_point = x_[p] + li * g.n;
-    // v_rel = v_surface - (v_p + w_p x l_i n): the PairMotion form with wsum = l_i w_p.
-    const Vec3 v_wall = ws.surface_velocity(contact_point);
-    const PairMotion kin{.dv = real3(v_wall - v_[p]), .wsum = real3(li * w_[p]), .w_rel = real3(w_[p] - ws.omega)};
-    const PairMotion damp{.dv = real3(v_wall - vp_[p]), .wsum = real3(li * wp_[p]), .w_rel = real3(wp_[p] - ws.omega)};
-    const ContactResult res = with_law(mod.cs.law.kind, [&](auto law) {
-      return contact_step<decltype(law)>(mod.pm, mod.cs, g.delta, real3(g.n), kin, damp, ctx.dt, h);
-    });
-    wall_delta_[wi][p] = g.delta;
-    if (!res.active) {
-      wall_f_[wi][p].setZero();
-      if (moving_walls_) wall_power_[wi][p] = 0.0;
-      continue;
+  const std::size_t nw = def_.walls.size();
+  const std::uint32_t reach = nw > kReachWalls ? ~std::uint32_t{0} : wall_reach_[p] | wall_reach_all_;
+  if (reach == 0) return;
+  // Out of line too: the early return above then needs no saved registers.
+  [&]() __attribute__((noinline)) {
+    if (nw > kReachWalls) {
+      for (std::size_t wi = 0; wi < nw; ++wi) wall_contact(p, wi, ctx, max_delta);
+      return;
     }
-    if (moving_walls_) wall_power_[wi][p] = res.force_on_i.dot(v_wall) + res.rolling_torque_on_i.dot(ws.omega);
-    const Vec3 tq = li * g.n.cross(res.force_on_i) + res.rolling_torque_on_i;
-    if (!(g.delta <= def_.options.max_overlap_fraction * mod.cs.R_star) ||
-        !std::isfinite(res.force_on_i.sum() + tq.sum())) {
-      std::ostringstream os;
-      os.precision(9);
-      os << "step " << ctx.step << ": particle " << p << " on wall '" << def_.walls[wi].name << "': "
-         << (std::isfinite(g.delta) ? "runaway overlap" : "non-finite overlap") << " delta = " << g.delta << " m";
-      throw SimulationError(std::isfinite(g.delta) && std::isfinite(res.force_on_i.sum())
-                                ? SimulationError::Kind::RunawayOverlap
-                                : SimulationError::Kind::NonFinite,
-                            ctx.step, static_cast<int>(p), -1, static_cast<int>(wi), os.str());
-    }
-    wall_f_[wi][p] = res.force_on_i;
-    if (g.delta > max_delta) max_delta = g.delta;
-    f_[p] += res.force_on_i;
-    t_[p] += tq;
-  }
+    for (std::uint32_t m = reach; m != 0; m &= m - 1)
+      wall_contact(p, static_cast<std::size_t>(std::countr_zero(m)), ctx, max_delta);
+  }();
 }
 
 void World::record_pair_events(const StepContext& ctx) { collect_pair_events(0, list_.size(), ctx, events_); }
@@ -114,20 +198,32 @@ void World::size_wall_touch_prev() {
   for (std::vector<std::uint8_t>& prev : wall_touch_prev_) prev.resize(x_.size(), 0);
 }
 
+// Events and powers change only for particles within a wall's reach (make_wall_reach): outside
+// it a particle is not touching the wall, had recorded that, and its power is +0, which leaves a
+// sum that starts at +0 unchanged; so the particles of the reach list, in ascending order, give
+// the bits of the pass over all particles.
 void World::record_wall_events_and_work(const StepContext& ctx, bool advance) {
   const std::size_t nw = def_.walls.size();
   const std::size_t n = x_.size();
+  auto over_reach = [&](std::size_t wi, auto&& visit) __attribute__((always_inline)) {
+    if (nw > kReachWalls || (wall_reach_all_ & (std::uint32_t{1} << wi))) {
+      for (std::size_t p = 0; p < n; ++p) visit(p);
+    } else {
+      for (const int p : wall_reach_list_[wi]) visit(u(p));
+    }
+  };
   if (def_.options.contact_events) {
     size_wall_touch_prev();
     for (std::size_t wi = 0; wi < nw; ++wi) {
-      std::vector<std::uint8_t>& prev = wall_touch_prev_[wi];
-      for (std::size_t p = 0; p < n; ++p) {
-        const std::uint8_t t = wall_hist_[wi][p].touching ? 1 : 0;
-        if (t == prev[p]) continue;
+      std::uint8_t* prev = wall_touch_prev_[wi].data();
+      const ContactHistory* hist = wall_hist_[wi].data();
+      over_reach(wi, [&](std::size_t p) __attribute__((always_inline)) {
+        const std::uint8_t t = hist[p].touching ? 1 : 0;
+        if (t == prev[p]) return;
         prev[p] = t;
-        if (!track_[p]) continue;
+        if (!track_[p]) return;
         events_.push_back(wall_event(p, wi, ctx.step, t != 0));
-      }
+      });
     }
   }
   if (!moving_walls_ || !advance) return;
@@ -135,10 +231,10 @@ void World::record_wall_events_and_work(const StepContext& ctx, bool advance) {
     // A wall at rest: its work, which starts at +0, stays +0, so skipping the sum gives the same bits.
     if (wall_at_rest(wall_now_[wi])) continue;
     double power = 0.0;
-    const std::vector<double>& pw = wall_power_[wi];
-    for (std::size_t p = 0; p < n; ++p) {
+    const double* pw = wall_power_[wi].data();
+    over_reach(wi, [&](std::size_t p) __attribute__((always_inline)) {
       if (!(flags_[p] & (kFrozen | kRemoved))) power += pw[p];
-    }
+    });
     wall_work_[wi] += power * ctx.dt;
   }
 }

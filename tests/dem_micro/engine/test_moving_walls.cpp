@@ -9,7 +9,11 @@
 //     default 0.2 dt_R, 2.6e-6 at 0.02 dt_R);
 //   * its collision rate (contact begin events) matches kinetic theory (Chapman-Enskog with the
 //     Carnahan-Starling contact value of the pair distribution) within 5 %;
-//   * the work of a moving wall equals the kinetic energy it gives a free sphere.
+//   * the work of a moving wall equals the kinetic energy it gives a free sphere;
+//   * a wall that moves onto a sphere at rest from many skins away (translating, orbiting about
+//     an axis off its own, tilting) touches it at the first step its overlap is >= 0: the
+//     sphere never moves, so the list is never rebuilt, and the walls' reach (the particles a
+//     wall is tested on between rebuilds) must follow the wall.
 #include "dem_micro/dem.hpp"
 #include "engine_support.hpp"
 
@@ -207,6 +211,57 @@ TEST(MovingWalls, WallWorkEqualsKineticEnergyGiven) {
   const double ke = w.kinetic_energy_translational();
   EXPECT_NEAR(w.velocity(0).z(), 0.1, 1e-3 * 0.1);
   EXPECT_NEAR(w.wall_work()[0], ke, 1e-3 * ke);
+}
+
+// One sphere at rest, one wall moving onto it: no contact while the overlap is < 0, contact from
+// the first step it is >= 0 (within max_steps).
+void expect_touch_on_time(const WallDef& wall, const Vec3& x, const Species& sp, std::int64_t max_steps) {
+  WorldDef wd;
+  wd.species = {sp};
+  wd.walls = {wall};
+  World w(wd);
+  w.add_sphere(SphereDef{.species = 0, .position = x});
+  const double r = sp.radius;
+  ASSERT_LT(wall_gap(wall, w.wall_state_now(0), x, r).delta, -5.0 * 0.4 * r) << wall.name << ": starts too close";
+  for (std::int64_t k = 0; k < max_steps; ++k) {
+    w.step();
+    const double delta = wall_gap(wall, w.wall_state_now(0), w.position(0), r).delta;
+    const bool touching = !w.wall_contacts().empty();
+    if (delta < 0.0) {
+      ASSERT_FALSE(touching) << wall.name << ": contact at step " << k << " with delta " << delta;
+      continue;
+    }
+    EXPECT_TRUE(touching) << wall.name << ": no contact at step " << k << " with delta " << delta;
+    EXPECT_EQ(w.stats().rebuilds, 1) << wall.name;
+    return;
+  }
+  ADD_FAILURE() << wall.name << ": the wall never reached the sphere in " << max_steps << " steps";
+}
+
+TEST(MovingWalls, WallMovingOntoARestingSphereTouchesItOnTime) {
+  const double r = 10e-6;
+  const Species sp = soft_sphere(r, 0.0, 0.5, 0.3);
+  const std::int64_t max_steps = 200000;
+  // A plate approaching at 1 m/s from a 40 um gap (ten skins).
+  WallDef plate{.name = "plate", .kind = WallKind::Plane, .point = Vec3::Zero(), .direction = Vec3::UnitZ(),
+                .material = sp.material};
+  plate.motion.velocity = Vec3(0.0, 0.0, 1.0);
+  expect_touch_on_time(plate, Vec3(0.0, 0.0, r + 40e-6), sp, max_steps);
+  // A cylinder of 100 um turning about a parallel axis 50 um off its own: its axis orbits, and
+  // its surface closes a 40 um gap within a quarter turn.
+  WallDef cyl{.name = "orbiting cylinder", .kind = WallKind::CylinderOutside, .point = Vec3::Zero(),
+              .direction = Vec3::UnitZ(), .radius = 100e-6, .material = sp.material};
+  cyl.motion.rotation_centre = Vec3(0.0, 50e-6, 0.0);
+  cyl.motion.angular_velocity = 2e4;
+  expect_touch_on_time(cyl, Vec3(100e-6 + r + 40e-6, 0.0, 0.0), sp, max_steps);
+  // A plate tilting about the x axis through its point: the sphere sits 0.5 mm along y, where the
+  // plate rises by 0.5 mm sin(angle) (its point does not move, only its normal).
+  WallDef tilt = plate;
+  tilt.name = "tilting plate";
+  tilt.motion = WallMotion{};
+  tilt.motion.rotation_axis = Vec3::UnitX();
+  tilt.motion.angular_velocity = 2e3;
+  expect_touch_on_time(tilt, Vec3(0.0, 0.5e-3, r + 40e-6), sp, max_steps);
 }
 
 }  // namespace
