@@ -159,24 +159,71 @@ bool World::list_still_valid(const StepContext& ctx) const {
   return true;
 }
 
+namespace {
+
+// The particle arrays of the kicks and the drift as plain pointers. Held in locals, they let the
+// compiler keep them, the step's constants and the displacement sums in registers across the
+// stores of a particle (a byte store to the flags may alias any object, so through the vectors
+// every pointer was loaded again after it, several times per particle).
+struct KickArrays {
+  Vec3* x;
+  Vec3* v;
+  Vec3* w;
+  Vec3* vp;
+  Vec3* wp;
+  const Vec3* f;
+  const Vec3* t;
+  const Vec3* x_build;
+  const double* inv_m;
+  const double* inv_i;
+  std::uint8_t* flags;
+};
+
 // The first half kick and the drift of particle p (sub-spheres move with their bodies).
-[[gnu::always_inline]] inline void World::kick_drift(std::size_t p, double h, double dt, Displacements& moved) {
+template <class Displacements>
+[[gnu::always_inline]] inline void kick_drift_of(const KickArrays& a, std::size_t p, double h, double dt,
+                                                 Displacements& moved) {
   constexpr auto kSet = static_cast<std::uint8_t>(kVelocitySet | kSpinSet);
-  if (flags_[p] & kMember) return;  // moved with its body
-  const Vec3 dv = (h * inv_m_[p]) * f_[p];
-  const Vec3 dw = (h * inv_i_[p]) * t_[p];
+  if (a.flags[p] & kMember) return;  // moved with its body
+  const Vec3 dv = (h * a.inv_m[p]) * a.f[p];
+  const Vec3 dw = (h * a.inv_i[p]) * a.t[p];
   // A velocity set from outside since the last step (a driver prescribing the motion, as the
   // quasi-static collide does each step) is the velocity of the whole step.
-  const std::uint8_t set = flags_[p] & kSet;
-  if (set) flags_[p] &= static_cast<std::uint8_t>(~kSet);
-  v_[p] += dv;
-  w_[p] += dw;
+  const std::uint8_t set = a.flags[p] & kSet;
+  if (set) a.flags[p] &= static_cast<std::uint8_t>(~kSet);
+  a.v[p] += dv;
+  a.w[p] += dw;
   // Predicted v(t+dt) = v(t+dt/2) + dt/2 F(t)/m for the dashpots (file comment); for a
   // prescribed velocity the dashpots see the drift's v(t+dt/2).
-  vp_[p] = (set & kVelocitySet) ? v_[p] : Vec3(v_[p] + dv);
-  wp_[p] = (set & kSpinSet) ? w_[p] : Vec3(w_[p] + dw);
-  x_[p] += dt * v_[p];
-  moved.add(x_[p] - x_build_[p]);
+  a.vp[p] = (set & kVelocitySet) ? a.v[p] : Vec3(a.v[p] + dv);
+  a.wp[p] = (set & kSpinSet) ? a.w[p] : Vec3(a.w[p] + dw);
+  a.x[p] += dt * a.v[p];
+  moved.add(a.x[p] - a.x_build[p]);
+}
+
+// The second half kick of a step, then kick_drift_of for the next; returns the sum of the new
+// v and w components (non-finite exactly when one of them is).
+template <class Displacements>
+[[gnu::always_inline]] inline double kick_kick_drift_of(const KickArrays& a, std::size_t p, double h, double dt,
+                                                        Displacements& moved) {
+  a.v[p] += (h * a.inv_m[p]) * a.f[p];
+  a.w[p] += (h * a.inv_i[p]) * a.t[p];
+  const double s = a.v[p].sum() + a.w[p].sum();
+  kick_drift_of(a, p, h, dt, moved);
+  return s;
+}
+
+}  // namespace
+
+// The arrays of this world (used by kick_drift and stage_kick_kick_drift only).
+#define ADMIX_KICK_ARRAYS                                                                                    \
+  KickArrays {                                                                                               \
+    x_.data(), v_.data(), w_.data(), vp_.data(), wp_.data(), f_.data(), t_.data(), x_build_.data(),          \
+        inv_m_.data(), inv_i_.data(), flags_.data()                                                          \
+  }
+
+[[gnu::always_inline]] inline void World::kick_drift(std::size_t p, double h, double dt, Displacements& moved) {
+  kick_drift_of(ADMIX_KICK_ARRAYS, p, h, dt, moved);
 }
 
 void World::size_predicted() {
@@ -220,24 +267,29 @@ void World::stage_kick_kick_drift(const StepContext& ctx, StepContext& next) {
   size_predicted();
   double sum = 0.0;
   Displacements moved;
-  auto body = [&](std::size_t p, Displacements& m) __attribute__((always_inline)) {
-    v_[p] += (h * inv_m_[p]) * f_[p];
-    w_[p] += (h * inv_i_[p]) * t_[p];
-    const double s = v_[p].sum() + w_[p].sum();
-    kick_drift(p, h, dt, m);
-    return s;
-  };
+  const KickArrays a = ADMIX_KICK_ARRAYS;
   if (ctx.parallel) {
     // As in stage_integrate_first: the reductions feed only order-free tests (finiteness, bounds).
 #pragma omp declare reduction(merge : Displacements : omp_out.merge(omp_in)) initializer(omp_priv = Displacements{})
 #pragma omp parallel for schedule(static) num_threads(ctx.threads) reduction(merge : moved) reduction(+ : sum)
-    for (std::size_t p = 0; p < n; ++p) sum += body(p, moved);
+    for (std::size_t p = 0; p < n; ++p) sum += kick_kick_drift_of(a, p, h, dt, moved);
   } else {
-    for (std::size_t p = 0; p < n; ++p) sum += body(p, moved);
+    // Copies that nothing else sees (the parallel region above shares its variables by address),
+    // so that they stay in registers; the same operations in the same order.
+    const KickArrays b = a;
+    const double hb = h;
+    const double dtb = dt;
+    Displacements mb;
+    double sb = 0.0;
+    for (std::size_t p = 0; p < n; ++p) sb += kick_kick_drift_of(b, p, hb, dtb, mb);
+    moved = mb;
+    sum = sb;
   }
   if (!std::isfinite(sum)) throw_velocity_error(ctx);
   set_displacements(next, moved);
 }
+
+#undef ADMIX_KICK_ARRAYS
 
 void World::stage_integrate_second(const StepContext& ctx) {
   const double h = 0.5 * ctx.dt;
