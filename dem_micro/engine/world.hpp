@@ -418,10 +418,17 @@ class World {
   // What one range of the threaded step collects (pair events in the pair loop, the rest in the
   // reduce), in pair and particle order; aligned so that two ranges' vectors never share a cache line.
   struct alignas(64) ThreadScratch {
+    struct Walls {
+      std::vector<std::vector<ContactEvent>> events;  // per wall
+      std::vector<std::vector<int>> powered;          // per wall: particles whose wall power is nonzero
+    };
     std::vector<ContactEvent> pair_events;
-    std::vector<std::vector<ContactEvent>> wall_events;  // per wall
-    std::vector<std::vector<int>> powered;               // per wall: particles whose wall power is nonzero
-    std::exception_ptr error;                            // the first error of the range
+    Walls walls;       // of the particles that are not late (in the region)
+    Walls late_walls;  // of the late ones (after it)
+    std::size_t bad_pair = 0;    // the lowest bad pair of the range (the list size: none)
+    double max_delta = 0.0;      // the largest overlap of its pairs and wall contacts
+    std::exception_ptr error;    // the first error of its particles (walls), at particle error_at
+    std::size_t error_at = 0;
   };
   // Sub-sphere x, v, w from the body state; their displacements go to `moved` when given.
   void place_members(Body& b, Displacements* moved = nullptr);
@@ -447,16 +454,33 @@ class World {
   void stage_detect(StepContext& ctx);
   [[nodiscard]] bool list_still_valid(const StepContext& ctx) const;
   void stage_contact_forces(StepContext& ctx);
-  // The pair loop, for one law (contact_laws.hpp) and one reduction (serial sums or stored
-  // wrenches for the threaded path), world_pair_loop.cpp.
+  void size_pair_scratch();
+  // The pair loop, for one law (contact_laws.hpp) and one reduction (serial sums over the whole
+  // list, or range `range` of plan_ with sums in place and stored wrenches for the threaded path),
+  // world_pair_loop.cpp.
   template <class Law, class Reduction>
-  void pair_forces(StepContext& ctx);
+  void pair_forces(StepContext& ctx, std::size_t range);
   // The same loop compiled for AVX2 (x86-64, chosen at run time; the same bits, world_pair_loop.cpp).
   template <class Law, class Reduction>
-  void pair_forces_avx2(StepContext& ctx);
+  void pair_forces_avx2(StepContext& ctx, std::size_t range);
   template <class Law, class Reduction>
-  void pair_forces_body(StepContext& ctx);
+  void pair_forces_body(StepContext& ctx, std::size_t range);
+  template <class Reduction>
+  void dispatch_pair_loop(StepContext& ctx, std::size_t range);
+  // The threaded pair loop of one range (called inside forces_parallel's region).
+  void pair_range(StepContext& ctx, std::size_t range);
   void stage_reduce(StepContext& ctx);
+  void stage_forces(StepContext& ctx, bool advance);
+  // What the threaded step does after the forces of a step, in the same parallel region.
+  enum class Kicks { None, Second, SecondFirstDrift };
+  // The threaded step's force evaluation (world_threads.cpp): pair loop, reduce and, where asked,
+  // the second half kick (and the next step's first half kick and drift, with its displacements
+  // in `next`) in one parallel region; contact events and wall work as after_forces.
+  void forces_parallel(StepContext& ctx, Kicks kicks, bool advance, StepContext* next);
+  // The kicks of the particles of [lo, hi) that are not late (skip_late) or of the late ones
+  // listed in `ids` (world_step.cpp); returns the running sum of the new velocities.
+  double kick_particles(const std::size_t* ids, std::size_t lo, std::size_t hi, Kicks kicks, const StepContext& ctx,
+                        double dt_next, Displacements& moved);
   void stage_integrate_first(StepContext& ctx);
   void stage_integrate_second(const StepContext& ctx);
   void stage_kick_kick_drift(const StepContext& ctx, StepContext& next);
@@ -478,10 +502,7 @@ class World {
   // After a force evaluation: contact events (pairs, walls) and, when time advanced, the work of
   // the moving walls. Nothing runs unless events are on or a wall moves.
   void after_forces(const StepContext& ctx, bool advance) {
-    if (ctx.parallel) {  // the parallel reduce recorded the events
-      if (moving_walls_ && advance) add_wall_work_parallel(ctx);
-      return;
-    }
+    if (ctx.parallel) return;  // forces_parallel recorded the events and the wall work
     if (def_.options.contact_events) record_pair_events(ctx);
     if (def_.options.contact_events || (moving_walls_ && advance)) record_wall_events_and_work(ctx, advance);
   }
@@ -493,7 +514,9 @@ class World {
   void size_wall_touch_prev();
   // The parallel reduce of particles [lo, hi), one range of plan_ (world_threads.cpp), and the wall
   // work summed from what the ranges collected.
-  void reduce_range(std::size_t lo, std::size_t hi, StepContext& ctx, double& max_delta, ThreadScratch& s);
+  // With `ids` null the particles of [lo, hi) that are not late, else the late ones ids[lo..hi).
+  void reduce_range(const std::size_t* ids, std::size_t lo, std::size_t hi, StepContext& ctx, ThreadScratch& s,
+                    ThreadScratch::Walls& out);
   void add_wall_work_parallel(const StepContext& ctx);
   // Forces evaluated outside a step (initial state, evaluate_forces) see the velocities of now.
   void current_velocities_as_predicted();
@@ -604,6 +627,8 @@ class World {
   struct ThreadPlan {
     std::vector<std::size_t> first;  // ranges + 1 particle bounds
     std::vector<std::uint8_t> late;  // per particle
+    std::vector<std::size_t> late_ids;    // the late particles, ascending (so by range)
+    std::vector<std::size_t> late_first;  // ranges + 1 bounds into late_ids
     std::vector<std::uint8_t> mode;  // per pair: kSumOwner | kSumPartner | kStoreWrench
     std::size_t n_particles = 0;
     std::size_t n_pairs = 0;

@@ -119,21 +119,23 @@ bool cpu_has_avx2() {
 }  // namespace
 
 template <class Law, class Reduction>
-void World::pair_forces(StepContext& ctx) {
-  pair_forces_body<Law, Reduction>(ctx);
+void World::pair_forces(StepContext& ctx, std::size_t range) {
+  pair_forces_body<Law, Reduction>(ctx, range);
 }
 
 #if ADMIX_PAIR_LOOP_AVX2
 // Defined before its first use: GCC takes the target attribute of a member template only from a
 // declaration that precedes the use (on a definition after it, the loop is compiled for the
-// default target, as it was before this order).
+// default target, as it was before this order). The threaded loop is one range's call from inside
+// the parallel region (World::forces_parallel), not a region of its own: the body of a region is
+// outlined into a function of the default target, whatever the target of its caller.
 template <class Law, class Reduction>
-[[gnu::target("avx2")]] void World::pair_forces_avx2(StepContext& ctx) {
-  pair_forces_body<Law, Reduction>(ctx);
+[[gnu::target("avx2")]] void World::pair_forces_avx2(StepContext& ctx, std::size_t range) {
+  pair_forces_body<Law, Reduction>(ctx, range);
 }
 #endif
 
-void World::stage_contact_forces(StepContext& ctx) {
+void World::size_pair_scratch() {
   const std::size_t np = list_.size();
   if (pair_state_.size() != np) {
     // After a rebuild or restart: each pair counts as active until its first evaluation, which
@@ -143,25 +145,21 @@ void World::stage_contact_forces(StepContext& ctx) {
     pair_fne_.resize(np);
     pair_delta_.resize(np);
   }
-  if (ctx.parallel) plan_threads(ctx);
-  // The pair loop compiled for the one law of the listed pairs, or for AnyLaw where they mix.
+}
+
+// The pair loop compiled for the one law of the listed pairs, or for AnyLaw where they mix, and
+// for AVX2 where the processor has it: the whole list (serial) or range r of plan_ (threaded).
+template <class Reduction>
+void World::dispatch_pair_loop(StepContext& ctx, std::size_t range) {
   auto run = [&](auto law) {
     using Law = decltype(law);
 #if ADMIX_PAIR_LOOP_AVX2
     if (cpu_has_avx2()) {
-      if (ctx.parallel) {
-        pair_forces_avx2<Law, ThreadedStore>(ctx);
-      } else {
-        pair_forces_avx2<Law, SerialSum>(ctx);
-      }
+      pair_forces_avx2<Law, Reduction>(ctx, range);
       return;
     }
 #endif
-    if (ctx.parallel) {
-      pair_forces<Law, ThreadedStore>(ctx);
-    } else {
-      pair_forces<Law, SerialSum>(ctx);
-    }
+    pair_forces<Law, Reduction>(ctx, range);
   };
   if (pair_laws_mixed_) {
     run(AnyLaw{});
@@ -170,8 +168,15 @@ void World::stage_contact_forces(StepContext& ctx) {
   }
 }
 
+void World::stage_contact_forces(StepContext& ctx) {
+  size_pair_scratch();
+  dispatch_pair_loop<SerialSum>(ctx, 0);
+}
+
+void World::pair_range(StepContext& ctx, std::size_t range) { dispatch_pair_loop<ThreadedStore>(ctx, range); }
+
 template <class Law, class Reduction>
-[[gnu::always_inline]] inline void World::pair_forces_body(StepContext& ctx) {
+[[gnu::always_inline]] inline void World::pair_forces_body(StepContext& ctx, [[maybe_unused]] std::size_t range) {
   const std::size_t np = list_.size();
   const std::size_t n = x_.size();
   const double dt = ctx.dt;
@@ -371,8 +376,8 @@ template <class Law, class Reduction>
     stage2(active, na, max_delta, bad);
     return bad;
   };
-  double max_delta = 0.0;
   if constexpr (!Reduction::threaded) {
+    double max_delta = 0.0;
     for (std::size_t p = 0; p < n; ++p) {
       f_[p].setZero();
       t_[p].setZero();
@@ -382,40 +387,36 @@ template <class Law, class Reduction>
       const std::size_t bad = chunk(kb, std::min(np, kb + kChunk), max_delta);
       if (bad < np) throw_pair_error(bad, ctx);
     }
+    ctx.max_overlap = max_delta;
   } else {
-    // Each range of plan_ zeroes its particles' sums and evaluates the pairs they own, in
+    // Range `range` of plan_ zeroes its particles' sums and evaluates the pairs they own, in
     // ascending order, in chunks: both stages over a chunk, then the chunk's contact events (a
     // chunk's pairs are still in cache; no pair reads another's). No range writes another's
     // particles. The events, in pair order per range, are joined in range order by
-    // stage_reduce: the serial record_pair_events' order.
-    const std::size_t R = plan_.ranges();
+    // forces_parallel: the serial record_pair_events' order. The lowest bad pair and the
+    // largest overlap go to the range's scratch.
     const int* off = list_.offsets.data();
-    const bool events = def_.options.contact_events;
-    if (scratch_.size() < R) scratch_.resize(R);
-    std::size_t bad = np;
-#pragma omp parallel num_threads(ctx.threads) reduction(max : max_delta) reduction(min : bad)
-    {
-      const auto T = static_cast<std::size_t>(omp_get_num_threads());
-      for (auto r = static_cast<std::size_t>(omp_get_thread_num()); r < R; r += T) {
-        const std::size_t lo = plan_.first[r];
-        const std::size_t hi = plan_.first[r + 1];
-        for (std::size_t p = lo; p < hi; ++p) {
-          f_[p].setZero();
-          t_[p].setZero();
-        }
-        std::vector<ContactEvent>& ev = scratch_[r].pair_events;
-        ev.clear();
-        const auto ke = static_cast<std::size_t>(off[hi]);
-        for (auto kb = static_cast<std::size_t>(off[lo]); kb < ke; kb += kChunk) {
-          const std::size_t kc = std::min(ke, kb + kChunk);
-          bad = std::min(bad, chunk(kb, kc, max_delta));
-          if (events) collect_pair_events(kb, kc, ctx, ev);
-        }
-      }
+    const std::size_t lo = plan_.first[range];
+    const std::size_t hi = plan_.first[range + 1];
+    ThreadScratch& s = scratch_[range];
+    for (std::size_t p = lo; p < hi; ++p) {
+      f_[p].setZero();
+      t_[p].setZero();
     }
-    if (bad < np) throw_pair_error(bad, ctx);
+    std::vector<ContactEvent>& ev = s.pair_events;
+    ev.clear();
+    const bool events = def_.options.contact_events;
+    double max_delta = 0.0;
+    std::size_t bad = np;
+    const auto ke = static_cast<std::size_t>(off[hi]);
+    for (auto kb = static_cast<std::size_t>(off[lo]); kb < ke; kb += kChunk) {
+      const std::size_t kc = std::min(ke, kb + kChunk);
+      bad = std::min(bad, chunk(kb, kc, max_delta));
+      if (events) collect_pair_events(kb, kc, ctx, ev);
+    }
+    s.bad_pair = bad;
+    s.max_delta = max_delta;
   }
-  ctx.max_overlap = max_delta;
 }
 
 }  // namespace admix::dem

@@ -258,7 +258,7 @@ void World::stage_integrate_first(StepContext& ctx) {
 }
 
 // The second half kick of this step and the first half kick and drift of the next in one pass
-// over the particles (no bodies; serial or threaded): the force is the same for both halves, and
+// over the particles (no bodies; serial; forces_parallel does it per range): the force is the same for both halves, and
 // the operations are those of stage_integrate_second then stage_integrate_first, so the bits are too.
 void World::stage_kick_kick_drift(const StepContext& ctx, StepContext& next) {
   const double h = 0.5 * ctx.dt;
@@ -267,26 +267,56 @@ void World::stage_kick_kick_drift(const StepContext& ctx, StepContext& next) {
   size_predicted();
   double sum = 0.0;
   Displacements moved;
+  // Copies that nothing else sees, so that they stay in registers; the same operations in the
+  // same order as stage_integrate_second then stage_integrate_first.
   const KickArrays a = ADMIX_KICK_ARRAYS;
-  if (ctx.parallel) {
-    // As in stage_integrate_first: the reductions feed only order-free tests (finiteness, bounds).
-#pragma omp declare reduction(merge : Displacements : omp_out.merge(omp_in)) initializer(omp_priv = Displacements{})
-#pragma omp parallel for schedule(static) num_threads(ctx.threads) reduction(merge : moved) reduction(+ : sum)
-    for (std::size_t p = 0; p < n; ++p) sum += kick_kick_drift_of(a, p, h, dt, moved);
-  } else {
-    // Copies that nothing else sees (the parallel region above shares its variables by address),
-    // so that they stay in registers; the same operations in the same order.
-    const KickArrays b = a;
-    const double hb = h;
-    const double dtb = dt;
-    Displacements mb;
-    double sb = 0.0;
-    for (std::size_t p = 0; p < n; ++p) sb += kick_kick_drift_of(b, p, hb, dtb, mb);
-    moved = mb;
-    sum = sb;
-  }
+  const double hb = h;
+  const double dtb = dt;
+  Displacements mb;
+  double sb = 0.0;
+  for (std::size_t p = 0; p < n; ++p) sb += kick_kick_drift_of(a, p, hb, dtb, mb);
+  moved = mb;
+  sum = sb;
   if (!std::isfinite(sum)) throw_velocity_error(ctx);
   set_displacements(next, moved);
+}
+
+// The kicks of the threaded step (forces_parallel), per particle the operations of
+// stage_integrate_second, or of stage_kick_kick_drift, so the bits are theirs: the particles of
+// [lo, hi) that are not late (ids null) or the late ones ids[lo..hi). The velocity sum and the
+// displacements feed only order-free tests (finiteness, bounds), as in stage_integrate_first.
+double World::kick_particles(const std::size_t* ids, std::size_t lo, std::size_t hi, Kicks kicks, const StepContext& ctx,
+                             double dt_next, Displacements& moved) {
+  // Locals, kept in registers (`moved` is the region's per-thread reduction variable), as in
+  // stage_kick_kick_drift.
+  const KickArrays a = ADMIX_KICK_ARRAYS;
+  const double h = 0.5 * ctx.dt;
+  const double dt = dt_next;
+  const std::uint8_t* late = plan_.late.data();
+  Displacements m = moved;
+  auto pass = [&](auto drift) __attribute__((always_inline)) {
+    double sum = 0.0;
+    auto one = [&](std::size_t p) __attribute__((always_inline)) {
+      if constexpr (decltype(drift)::value) {
+        sum += kick_kick_drift_of(a, p, h, dt, m);
+      } else {
+        a.v[p] += (h * a.inv_m[p]) * a.f[p];
+        a.w[p] += (h * a.inv_i[p]) * a.t[p];
+        sum += a.v[p].sum() + a.w[p].sum();
+      }
+    };
+    if (ids) {
+      for (std::size_t q = lo; q < hi; ++q) one(ids[q]);
+    } else {
+      for (std::size_t p = lo; p < hi; ++p) {
+        if (!late[p]) one(p);
+      }
+    }
+    return sum;
+  };
+  const double sum = kicks == Kicks::SecondFirstDrift ? pass(std::true_type{}) : pass(std::false_type{});
+  moved = m;
+  return sum;
 }
 
 #undef ADMIX_KICK_ARRAYS
@@ -334,15 +364,24 @@ void World::current_velocities_as_predicted() {
 
 void World::step() { run(1); }
 
+// Contact forces, reduce, body sums, events and wall work of one evaluation (no kicks).
+void World::stage_forces(StepContext& ctx, bool advance) {
+  if (ctx.parallel) {
+    forces_parallel(ctx, Kicks::None, advance, nullptr);
+  } else {
+    stage_contact_forces(ctx);
+    stage_reduce(ctx);
+  }
+  if (!bodies_.empty()) stage_reduce_bodies(ctx);
+  after_forces(ctx, advance);
+}
+
 void World::evaluate_forces() {
   dt_fixed_ = true;
   StepContext ctx = make_context();
   current_velocities_as_predicted();
   stage_detect(ctx);
-  stage_contact_forces(ctx);
-  stage_reduce(ctx);
-  if (!bodies_.empty()) stage_reduce_bodies(ctx);
-  after_forces(ctx, false);
+  stage_forces(ctx, false);
   max_overlap_step_ = ctx.max_overlap;
   forces_valid_ = true;
 }
@@ -378,10 +417,7 @@ void World::run_piece(std::int64_t n_steps) {
         // Forces at the current time, before the first half kick: the velocities are those of now.
         current_velocities_as_predicted();
         stage_detect(ctx);
-        stage_contact_forces(ctx);
-        stage_reduce(ctx);
-        if (!bodies_.empty()) stage_reduce_bodies(ctx);
-        after_forces(ctx, false);
+        stage_forces(ctx, false);
         forces_valid_ = true;
       }
       stage_integrate_first(ctx);
@@ -390,16 +426,18 @@ void World::run_piece(std::int64_t n_steps) {
     ctx.time = time_;
     for (std::size_t wi = 0; wi < def_.walls.size(); ++wi) wall_now_[wi] = wall_state(def_.walls[wi], time_);
     stage_detect(ctx);
-    stage_contact_forces(ctx);
-    stage_reduce(ctx);
-    if (!bodies_.empty()) stage_reduce_bodies(ctx);
-    after_forces(ctx, true);
     drifted = fuse && s + 1 < n_steps;
-    if (drifted) {
-      next.dt = ctx.dt;
-      stage_kick_kick_drift(ctx, next);
+    next.dt = ctx.dt;
+    if (ctx.parallel && fuse) {
+      // Forces and kicks in one parallel region (world_threads.cpp).
+      forces_parallel(ctx, drifted ? Kicks::SecondFirstDrift : Kicks::Second, true, &next);
     } else {
-      stage_integrate_second(ctx);
+      stage_forces(ctx, true);
+      if (drifted) {
+        stage_kick_kick_drift(ctx, next);
+      } else {
+        stage_integrate_second(ctx);
+      }
     }
     max_overlap_step_ = ctx.max_overlap;
     if (ctx.max_overlap > max_overlap_peak_) max_overlap_peak_ = ctx.max_overlap;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
-// The threaded part of World's step: the ranges of the threads (plan_threads) and the reduce
-// (stage_reduce): pair sums of late particles, walls, body forces and events per range.
+// The threaded part of World's step: the ranges of the threads (plan_threads), the force
+// evaluation in one parallel region (forces_parallel) and the reduce (stage_reduce serial,
+// reduce_range per range): pair sums of late particles, walls, body forces and events.
 //
 // Determinism: the serial path adds each pair's force to its two particles in ascending pair
 // order. The parallel path splits the particles into ranges, each evaluating the pairs its
@@ -11,6 +12,7 @@
 #include "dem_micro/engine/world.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <exception>
 #include <utility>
 
@@ -66,6 +68,14 @@ void World::plan_threads(const StepContext& ctx) {
       if (j < lo || j >= hi) plan_.late[j] = 1;
     }
   }
+  plan_.late_ids.clear();
+  plan_.late_first.assign(R + 1, 0);
+  for (std::size_t q = 0; q < R; ++q) {
+    for (std::size_t p = plan_.first[q]; p < plan_.first[q + 1]; ++p) {
+      if (plan_.late[p]) plan_.late_ids.push_back(p);
+    }
+    plan_.late_first[q + 1] = plan_.late_ids.size();
+  }
   plan_.mode.resize(np);
   for (std::size_t k = 0; k < np; ++k) {
     const std::uint8_t li = plan_.late[u(list_.owner[k])];
@@ -83,49 +93,115 @@ void World::stage_reduce(StepContext& ctx) {
   const bool ext = !f_ext_.empty();
   const bool grav = def_.options.gravity.has_value();
   double max_delta = ctx.max_overlap;
-  if (!ctx.parallel) {
-    const Vec3 g = grav ? *def_.options.gravity : Vec3::Zero();
-    if (walls || ext || grav) {
-      for (std::size_t p = 0; p < n; ++p) {
-        if (walls) wall_forces(p, ctx, max_delta);
-        if (ext) f_[p] += f_ext_[p];
-        if (grav && !(flags_[p] & (kFrozen | kRemoved))) f_[p] += m_[p] * g;
-      }
-    }
-    ctx.max_overlap = max_delta;
-    return;
-  }
-  // One region over the ranges of the pair loop (plan_): each completes its particles' pair sums
-  // (the late ones from the stored wrenches), adds walls and body forces, and collects the contact
-  // events of the pairs they own and of their wall contacts. Joined in range order, the events
-  // are those of the serial pass (pairs in list order, which is owner order, then walls by
-  // particle), and the first error is that of the lowest particle, as the serial pass throws it.
-  if (def_.options.contact_events) size_wall_touch_prev();
-  const std::size_t R = plan_.ranges();
-  if (scratch_.size() < R) scratch_.resize(R);
-#pragma omp parallel num_threads(ctx.threads) reduction(max : max_delta)
-  {
-    const auto T = static_cast<std::size_t>(omp_get_num_threads());
-    for (auto r = static_cast<std::size_t>(omp_get_thread_num()); r < R; r += T)
-      reduce_range(plan_.first[r], plan_.first[r + 1], ctx, max_delta, scratch_[r]);
-  }
-  scratch_used_ = R;
-  for (std::size_t t = 0; t < R; ++t) {
-    if (scratch_[t].error) std::rethrow_exception(std::exchange(scratch_[t].error, nullptr));
-  }
-  if (def_.options.contact_events) {
-    for (std::size_t t = 0; t < R; ++t)
-      events_.insert(events_.end(), scratch_[t].pair_events.begin(), scratch_[t].pair_events.end());
-    for (std::size_t wi = 0; wi < def_.walls.size(); ++wi) {
-      for (std::size_t t = 0; t < R; ++t)
-        events_.insert(events_.end(), scratch_[t].wall_events[wi].begin(), scratch_[t].wall_events[wi].end());
+  const Vec3 g = grav ? *def_.options.gravity : Vec3::Zero();
+  if (walls || ext || grav) {
+    for (std::size_t p = 0; p < n; ++p) {
+      if (walls) wall_forces(p, ctx, max_delta);
+      if (ext) f_[p] += f_ext_[p];
+      if (grav && !(flags_[p] & (kFrozen | kRemoved))) f_[p] += m_[p] * g;
     }
   }
   ctx.max_overlap = max_delta;
 }
 
-void World::reduce_range(std::size_t lo, std::size_t hi, StepContext& ctx, double& max_delta, ThreadScratch& s) {
+namespace {
+// Two lists in ascending particle order (`key` of an element) as one, in that order.
+template <class T, class Key, class F>
+void merged(const std::vector<T>& a, const std::vector<T>& b, Key key, F&& f) {
+  std::size_t i = 0;
+  std::size_t j = 0;
+  while (i < a.size() || j < b.size()) {
+    if (j == b.size() || (i < a.size() && key(a[i]) < key(b[j]))) {
+      f(a[i++]);
+    } else {
+      f(b[j++]);
+    }
+  }
+}
+}  // namespace
+
+// One parallel region per force evaluation. Each range (plan_) runs its pair loop, then the reduce
+// of its particles that are not late (their pair sums are complete: every pair touching them is
+// the range's own), and kicks them; no other range reads or writes those particles, so nothing
+// waits for the other threads until the region's end. After it, on one thread, the few late
+// particles (touched by pairs of other ranges) are summed from the stored wrenches, get their
+// walls and body forces, and are kicked. The events and the powered particles of the two passes
+// are merged in particle order, so that joined in range order they are those of the serial pass
+// (pairs in list order, which is owner order, then walls by particle); the errors are those the
+// serial step throws first: the lowest bad pair, else the wall error of the lowest particle, else
+// the velocity check of the kicks. (On an error the run stops; the kicks some particles had by
+// then are not undone.)
+void World::forces_parallel(StepContext& ctx, Kicks kicks, bool advance, StepContext* next) {
+  size_pair_scratch();
+  plan_threads(ctx);
+  if (def_.options.contact_events) size_wall_touch_prev();
+  if (kicks != Kicks::None) size_predicted();
+  const std::size_t R = plan_.ranges();
+  if (scratch_.size() < R) scratch_.resize(R);
+  scratch_used_ = R;
+  const double dt_next = next ? next->dt : ctx.dt;
+  Displacements moved;
+  double sum = 0.0;
+#pragma omp declare reduction(merge : Displacements : omp_out.merge(omp_in)) initializer(omp_priv = Displacements{})
+#pragma omp parallel num_threads(ctx.threads) reduction(merge : moved) reduction(+ : sum)
+  {
+    const auto T = static_cast<std::size_t>(omp_get_num_threads());
+    for (auto r = static_cast<std::size_t>(omp_get_thread_num()); r < R; r += T) {
+      ThreadScratch& s = scratch_[r];
+      s.error = nullptr;
+      pair_range(ctx, r);
+      reduce_range(nullptr, plan_.first[r], plan_.first[r + 1], ctx, s, s.walls);
+      if (kicks != Kicks::None) {
+        const std::size_t hi = s.error ? s.error_at : plan_.first[r + 1];
+        sum += kick_particles(nullptr, plan_.first[r], hi, kicks, ctx, dt_next, moved);
+      }
+    }
+  }
+  std::size_t bad = list_.size();
+  for (std::size_t r = 0; r < R; ++r) bad = std::min(bad, scratch_[r].bad_pair);
+  if (bad < list_.size()) throw_pair_error(bad, ctx);
+  // The late particles, ascending; a range that stopped at an error needs only those below it.
+  const std::size_t* late = plan_.late_ids.data();
+  ThreadScratch* first_error = nullptr;
+  double max_delta = 0.0;
+  for (std::size_t r = 0; r < R; ++r) {
+    ThreadScratch& s = scratch_[r];
+    std::size_t b = plan_.late_first[r + 1];
+    if (s.error) b = static_cast<std::size_t>(std::lower_bound(late + plan_.late_first[r], late + b, s.error_at) - late);
+    reduce_range(late, plan_.late_first[r], b, ctx, s, s.late_walls);
+    if (s.error && (!first_error || s.error_at < first_error->error_at)) first_error = &s;
+    max_delta = std::max(max_delta, s.max_delta);
+  }
+  if (first_error) std::rethrow_exception(std::exchange(first_error->error, nullptr));
+  ctx.max_overlap = max_delta;
   const std::size_t nw = def_.walls.size();
+  if (def_.options.contact_events) {
+    for (std::size_t r = 0; r < R; ++r)
+      events_.insert(events_.end(), scratch_[r].pair_events.begin(), scratch_[r].pair_events.end());
+    for (std::size_t wi = 0; wi < nw; ++wi) {
+      for (std::size_t r = 0; r < R; ++r) {
+        merged(scratch_[r].walls.events[wi], scratch_[r].late_walls.events[wi], [](const ContactEvent& e) { return e.i; },
+               [&](const ContactEvent& e) { events_.push_back(e); });
+      }
+    }
+  }
+  if (moving_walls_ && advance) add_wall_work_parallel(ctx);
+  if (kicks == Kicks::None) return;
+  sum += kick_particles(late, 0, plan_.late_ids.size(), kicks, ctx, dt_next, moved);
+  if (!std::isfinite(sum)) throw_velocity_error(ctx);
+  if (kicks == Kicks::SecondFirstDrift) set_displacements(*next, moved);
+}
+
+void World::reduce_range(const std::size_t* ids, std::size_t lo, std::size_t hi, StepContext& ctx, ThreadScratch& s,
+                         ThreadScratch::Walls& out) {
+  const std::size_t nw = def_.walls.size();
+  out.events.resize(nw);
+  out.powered.resize(nw);
+  for (std::size_t wi = 0; wi < nw; ++wi) {
+    out.events[wi].clear();
+    out.powered[wi].clear();
+  }
+  if (lo >= hi) return;
   const bool ext = !f_ext_.empty();
   const bool grav = def_.options.gravity.has_value();
   const Vec3 g = grav ? *def_.options.gravity : Vec3::Zero();
@@ -145,14 +221,10 @@ void World::reduce_range(std::size_t lo, std::size_t hi, StepContext& ctx, doubl
                         moving ? wall_power_[wi].data() : nullptr};
   }
   const std::uint8_t* track = track_.data();
-  s.wall_events.resize(nw);
-  s.powered.resize(nw);
-  for (std::size_t wi = 0; wi < nw; ++wi) {
-    s.wall_events[wi].clear();
-    s.powered[wi].clear();
-  }
   const std::uint8_t* late = plan_.late.data();
-  for (std::size_t p = lo; p < hi; ++p) {
+  double max_delta = s.max_delta;
+  // One particle; false after an error (recorded in s), which ends the pass.
+  auto one = [&](std::size_t p) __attribute__((always_inline)) {
     if (late[p]) {
       // Its pairs in ascending order, as the serial loop adds them.
       Vec3 f = Vec3::Zero();
@@ -176,7 +248,8 @@ void World::reduce_range(std::size_t lo, std::size_t hi, StepContext& ctx, doubl
         wall_forces(p, ctx, max_delta);
       } catch (...) {
         s.error = std::current_exception();
-        return;
+        s.error_at = p;
+        return false;
       }
     }
     const bool live = !(flags_[p] & (kFrozen | kRemoved));
@@ -185,16 +258,27 @@ void World::reduce_range(std::size_t lo, std::size_t hi, StepContext& ctx, doubl
     for (std::size_t wi = 0; wi < nw; ++wi) {
       const WallView& wv = view[wi];
       // The work of the moving walls sums only nonzero powers (add_wall_work_parallel).
-      if (wv.power && live && wv.power[p] != 0.0) s.powered[wi].push_back(static_cast<int>(p));
+      if (wv.power && live && wv.power[p] != 0.0) out.powered[wi].push_back(static_cast<int>(p));
       if (!events) continue;
       // As record_wall_events_and_work, for particle p.
       const std::uint8_t tc = wv.hist[p].touching ? 1 : 0;
       if (tc == wv.prev[p]) continue;
       wv.prev[p] = tc;
       if (!track[p]) continue;
-      s.wall_events[wi].push_back(wall_event(p, wi, ctx.step, tc != 0));
+      out.events[wi].push_back(wall_event(p, wi, ctx.step, tc != 0));
+    }
+    return true;
+  };
+  if (ids) {
+    for (std::size_t q = lo; q < hi; ++q) {
+      if (!one(ids[q])) break;
+    }
+  } else {
+    for (std::size_t p = lo; p < hi; ++p) {
+      if (!late[p] && !one(p)) break;
     }
   }
+  s.max_delta = max_delta;
 }
 
 // The serial sum of record_wall_events_and_work runs over every particle in ascending order; a
@@ -206,7 +290,8 @@ void World::add_wall_work_parallel(const StepContext& ctx) {
     double power = 0.0;
     const std::vector<double>& pw = wall_power_[wi];
     for (std::size_t t = 0; t < scratch_used_; ++t) {
-      for (const int p : scratch_[t].powered[wi]) power += pw[u(p)];
+      merged(scratch_[t].walls.powered[wi], scratch_[t].late_walls.powered[wi], [](int p) { return p; },
+             [&](int p) { power += pw[u(p)]; });
     }
     wall_work_[wi] += power * ctx.dt;
   }
