@@ -222,6 +222,7 @@ void World::reduce_range(const std::size_t* ids, std::size_t lo, std::size_t hi,
   }
   const std::uint8_t* track = track_.data();
   const std::uint8_t* late = plan_.late.data();
+  const bool all_walls = nw > kReachWalls;
   double max_delta = s.max_delta;
   // One particle; false after an error (recorded in s), which ends the pass.
   auto one = [&](std::size_t p) __attribute__((always_inline)) {
@@ -243,7 +244,10 @@ void World::reduce_range(const std::size_t* ids, std::size_t lo, std::size_t hi,
       f_[p] = f;
       t_[p] = t;
     }
-    if (nw > 0) {
+    // The walls within the particle's reach (make_wall_reach): outside it nothing changes, and
+    // its power is +0 (record_wall_events_and_work), so only these are visited.
+    const std::uint32_t reach = nw == 0 ? 0 : all_walls ? ~std::uint32_t{0} : wall_reach_[p] | wall_reach_all_;
+    if (reach != 0) {
       try {
         wall_forces(p, ctx, max_delta);
       } catch (...) {
@@ -255,7 +259,9 @@ void World::reduce_range(const std::size_t* ids, std::size_t lo, std::size_t hi,
     const bool live = !(flags_[p] & (kFrozen | kRemoved));
     if (ext) f_[p] += f_ext_[p];
     if (grav && live) f_[p] += m_[p] * g;
+    if (reach == 0) return true;
     for (std::size_t wi = 0; wi < nw; ++wi) {
+      if (!all_walls && !((reach >> wi) & 1u)) continue;
       const WallView& wv = view[wi];
       // The work of the moving walls sums only nonzero powers (add_wall_work_parallel).
       if (wv.power && live && wv.power[p] != 0.0) out.powered[wi].push_back(static_cast<int>(p));
