@@ -15,10 +15,12 @@
 # With PAIRED=1, each round also runs two one-thread runs of ADMIX at the same moment (independent
 # processes, no synchronisation): their summed rate over the round's one-thread rate is what this
 # machine gives two independent jobs of this scene, the ceiling for the threads' speed-up.
+# With CONFIG set (another mixer config, e.g. configs/mix/couette_small.toml) that scene runs as
+# it is (SCALE is not applied); MIX_TIME, SETTLE_TIME and SAMPLE_INTERVAL shorten it.
 #
 # Usage: bench/mixer/omp_threads.sh
 # Environment: BUILD_DIR (default build-bench), ADMIX (a binary to use instead of building one), OUT_DIR (default /tmp/admix_mixer_omp), REPS (3),
-#              SCALE (1), THREADS (the second thread count, default 2), BEFORE (an earlier admix), PAIRED (0), MIX_TIME,
+#              SCALE (1), THREADS (the second thread count, default 2), BEFORE (an earlier admix), PAIRED (0), CONFIG, MIX_TIME,
 #              SETTLE_TIME and SAMPLE_INTERVAL (override the config's, e.g. '"0.1 ms"').
 set -euo pipefail
 
@@ -37,7 +39,13 @@ if [ -z "$ADMIX" ]; then
   cmake --build "$BUILD_DIR" --target admix -j2 > "$OUT_DIR/build.log"
   ADMIX="$BUILD_DIR/admix"
 fi
-SET=(--set "carrier.count=$((100 * SCALE))" --set "load.agglomerates=$((500 * SCALE))")
+CONFIG="${CONFIG:-}"
+SET=()
+if [ -z "$CONFIG" ]; then
+  CONFIG="$ROOT/configs/bench/mixer_omp.toml"
+  SET=(--set "carrier.count=$((100 * SCALE))" --set "load.agglomerates=$((500 * SCALE))")
+fi
+CONFIG="$(cd "$(dirname "$CONFIG")" && pwd)/$(basename "$CONFIG")"
 [ -n "${MIX_TIME:-}" ] && SET+=(--set "mixer.mix_time=$MIX_TIME")
 [ -n "${SETTLE_TIME:-}" ] && SET+=(--set "mixer.settle_time=$SETTLE_TIME")
 [ -n "${SAMPLE_INTERVAL:-}" ] && SET+=(--set "mixer.sample_interval=$SAMPLE_INTERVAL")
@@ -59,7 +67,7 @@ for rep in $(seq "$REPS"); do
     b=${run%%:*}; t=${run##*:}
     exe=$ADMIX; [ "$b" = before ] && exe=$BEFORE
     tag="${b}_$t"
-    ( cd "$OUT_DIR" && /usr/bin/time -v "$exe" mix "$ROOT/configs/bench/mixer_omp.toml" --threads "$t" --json -q \
+    ( cd "$OUT_DIR" && /usr/bin/time -v "$exe" mix "$CONFIG" --threads "$t" --json -q \
         "${SET[@]}" -o "$OUT_DIR/omp_$tag.h5" > "$OUT_DIR/omp_$tag.json" 2> "$OUT_DIR/omp_$tag.time" )
     rate=$(json_field "$OUT_DIR/omp_$tag.json" particle_steps_per_s)
     cpu=$(awk -F': ' '/Percent of CPU/ {print $2}' "$OUT_DIR/omp_$tag.time")
@@ -70,7 +78,7 @@ for rep in $(seq "$REPS"); do
   done
   if [ "$PAIRED" = 1 ]; then
     for k in a b; do
-      ( cd "$OUT_DIR" && "$ADMIX" mix "$ROOT/configs/bench/mixer_omp.toml" --threads 1 --json -q \
+      ( cd "$OUT_DIR" && "$ADMIX" mix "$CONFIG" --threads 1 --json -q \
           "${SET[@]}" -o "$OUT_DIR/omp_paired_$k.h5" > "$OUT_DIR/omp_paired_$k.json" ) &
     done
     wait
