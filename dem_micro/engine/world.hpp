@@ -616,8 +616,8 @@ class World {
   std::vector<std::vector<std::uint8_t>> wall_touch_prev_;  // per wall and particle
   std::vector<ContactEvent> events_;
   std::vector<double> wall_work_;
-  // Per thread of the parallel reduce: its events and, per wall, its particles with a nonzero
-  // wall power, each in particle order over the thread's range (merged in thread order).
+  // Per range of the threaded step: its pair events (in pair order) and, per wall, its events
+  // and its particles with a nonzero wall power (in particle order); merged in range order.
   std::vector<ThreadScratch> scratch_;
   std::size_t scratch_used_ = 0;  // ranges of the last parallel reduce
   // The split of the threaded step (world_threads.cpp, plan_threads), made again after each rebuild:

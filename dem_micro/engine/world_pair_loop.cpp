@@ -93,9 +93,11 @@ void World::throw_pair_error(std::size_t k, const StepContext& ctx) const {
 
 // The two reductions of the pair loop (World::pair_forces). Serial: each pair's force and torque
 // are added to its owner's sums and subtracted from its partner's in place, pairs in ascending k,
-// so every particle's sum runs in ascending pair order. Threaded: each pair's wrench is stored, and
-// stage_reduce sums them per particle in that same order (the list's incidence table). Both give
-// the same bits.
+// so every particle's sum runs in ascending pair order. Threaded: each range evaluates the pairs
+// its particles own and adds them in place, in the same order, to the particles of the range that
+// are not late (plan_threads); a pair with a late particle stores its wrench, and the late
+// particles are summed from the stored wrenches after the region, in ascending pair order (the
+// list's incidence table). Both give the same bits.
 namespace {
 struct SerialSum {
   static constexpr bool threaded = false;
