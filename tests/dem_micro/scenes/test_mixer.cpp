@@ -132,8 +132,28 @@ TEST(Mixer, ResumedFromACheckpointEndsInTheSameBits) {
     EXPECT_EQ(r.frames.back().position, straight.frames.back().position);
     EXPECT_EQ(r.frames.back().velocity, straight.frames.back().velocity);
     EXPECT_EQ(r.steps, straight.steps);
-    EXPECT_EQ(r.stats.carrier_wall_rate_per_s, straight.stats.carrier_wall_rate_per_s);
-    EXPECT_EQ(r.stats.speed_by_class[1].probability, straight.stats.speed_by_class[1].probability);
+    // The whole collision statistics: rates and contact begins of every class, f(V) per class,
+    // the cluster-size rates and the exposure.
+    const records::CollisionStats& a = r.stats;
+    const records::CollisionStats& b = straight.stats;
+    EXPECT_EQ(a.carrier_carrier_rate_per_s, b.carrier_carrier_rate_per_s);
+    EXPECT_EQ(a.carrier_wall_rate_per_s, b.carrier_wall_rate_per_s);
+    EXPECT_EQ(a.agglomerate_carrier_rate_per_s, b.agglomerate_carrier_rate_per_s);
+    EXPECT_EQ(a.carrier_carrier_contact_rate_per_s, b.carrier_carrier_contact_rate_per_s);
+    EXPECT_EQ(a.carrier_wall_contact_rate_per_s, b.carrier_wall_contact_rate_per_s);
+    EXPECT_EQ(a.agglomerate_carrier_contact_rate_per_s, b.agglomerate_carrier_contact_rate_per_s);
+    EXPECT_EQ(a.cluster_carrier_rate_per_s, b.cluster_carrier_rate_per_s);
+    EXPECT_EQ(a.cluster_carrier_contact_rate_per_s, b.cluster_carrier_contact_rate_per_s);
+    EXPECT_EQ(a.free_clusters_per_carrier, b.free_clusters_per_carrier);
+    EXPECT_EQ(a.speed_probability, b.speed_probability);
+    ASSERT_EQ(a.speed_by_class.size(), b.speed_by_class.size());
+    for (std::size_t k = 0; k < a.speed_by_class.size(); ++k) {
+      EXPECT_EQ(a.speed_by_class[k].n_events, b.speed_by_class[k].n_events) << k;
+      EXPECT_EQ(a.speed_by_class[k].n_contact_begins, b.speed_by_class[k].n_contact_begins) << k;
+      EXPECT_EQ(a.speed_by_class[k].probability, b.speed_by_class[k].probability) << k;
+      EXPECT_EQ(a.speed_by_class[k].contact_probability, b.speed_by_class[k].contact_probability) << k;
+      EXPECT_EQ(a.speed_by_class[k].mean_m_s, b.speed_by_class[k].mean_m_s) << k;
+    }
   }
   // A state of another definition, or a damaged one, is refused.
   MixerDef other = d;
