@@ -47,6 +47,27 @@ void write_stats(const fs::path& path, const records::CollisionStats& s) {
   w.commit();
 }
 
+// A statistics group written by hand with the fields of the first layout only (rates, f(V),
+// cluster-size rates), as an older or a faulty writer would leave it.
+void write_rates_only(const fs::path& path, double carrier_wall_rate, const std::vector<double>& probability,
+                      const std::vector<std::int64_t>& cluster_edges, const std::vector<double>& cluster_rates) {
+  io::H5Writer w(path);
+  const std::string g = io::kCollisionStatsGroup;
+  w.group(g);
+  w.attribute(g, "layout_version", std::int64_t{1});
+  w.attribute(g, "mode", std::string("full"));
+  w.attribute(g, "n_carriers", std::int64_t{40});
+  w.attribute(g, "duration_s", 0.25);
+  w.attribute(g, "carrier_carrier_rate_per_s", 120.0);
+  w.attribute(g, "carrier_wall_rate_per_s", carrier_wall_rate);
+  w.attribute(g, "agglomerate_carrier_rate_per_s", 8.0);
+  w.write(g + "/speed_bin_edges_m_s", std::vector<double>{0.5, 1.5, 3.0});
+  w.write(g + "/speed_probability", probability);
+  w.write(g + "/cluster_size_edges", cluster_edges);
+  w.write(g + "/cluster_carrier_rate_per_s", cluster_rates);
+  w.commit();
+}
+
 TEST(CollisionStatsIo, RoundTripIsExactAndEveryDatasetHasAUnit) {
   const fs::path path = scratch_file("collision_stats", "mix.h5");
   records::CollisionStats in = sample_stats();
@@ -128,21 +149,7 @@ TEST(CollisionStatsIo, BadFilesAreRefusedNamingTheFileWithEveryProblem) {
   const fs::path bad = scratch_file("collision_stats", "bad.h5");
   {
     // Written by hand, as a faulty writer would: probabilities that sum to 0.9, a negative rate.
-    io::H5Writer w(bad);
-    const std::string g = io::kCollisionStatsGroup;
-    w.group(g);
-    w.attribute(g, "layout_version", std::int64_t{1});
-    w.attribute(g, "mode", std::string("full"));
-    w.attribute(g, "n_carriers", std::int64_t{40});
-    w.attribute(g, "duration_s", 0.25);
-    w.attribute(g, "carrier_carrier_rate_per_s", 120.0);
-    w.attribute(g, "carrier_wall_rate_per_s", -1.0);
-    w.attribute(g, "agglomerate_carrier_rate_per_s", 8.0);
-    w.write(g + "/speed_bin_edges_m_s", std::vector<double>{0.5, 1.5, 3.0});
-    w.write(g + "/speed_probability", std::vector<double>{0.7, 0.2});
-    w.write(g + "/cluster_size_edges", std::vector<std::int64_t>{});
-    w.write(g + "/cluster_carrier_rate_per_s", std::vector<double>{});
-    w.commit();
+    write_rates_only(bad, -1.0, {0.7, 0.2}, {}, {});
   }
   try {
     io::read_collision_stats(bad);
@@ -165,23 +172,7 @@ TEST(CollisionStatsIo, BadFilesAreRefusedNamingTheFileWithEveryProblem) {
 // contact rates as its cluster rates.
 TEST(CollisionStatsIo, OlderResultsReadTheirRatesAsContactBegins) {
   const fs::path old = scratch_file("collision_stats", "before_collisions.h5");
-  {
-    io::H5Writer w(old);
-    const std::string g = io::kCollisionStatsGroup;
-    w.group(g);
-    w.attribute(g, "layout_version", std::int64_t{1});
-    w.attribute(g, "mode", std::string("full"));
-    w.attribute(g, "n_carriers", std::int64_t{40});
-    w.attribute(g, "duration_s", 0.25);
-    w.attribute(g, "carrier_carrier_rate_per_s", 120.0);
-    w.attribute(g, "carrier_wall_rate_per_s", 35.5);
-    w.attribute(g, "agglomerate_carrier_rate_per_s", 8.0);
-    w.write(g + "/speed_bin_edges_m_s", std::vector<double>{0.5, 1.5, 3.0});
-    w.write(g + "/speed_probability", std::vector<double>{0.75, 0.25});
-    w.write(g + "/cluster_size_edges", std::vector<std::int64_t>{2, 10, 81});
-    w.write(g + "/cluster_carrier_rate_per_s", std::vector<double>{1.5, 6.5});
-    w.commit();
-  }
+  write_rates_only(old, 35.5, {0.75, 0.25}, {2, 10, 81}, {1.5, 6.5});
   const records::CollisionStats s = io::read_collision_stats(old);
   EXPECT_EQ(s.carrier_carrier_contact_rate_per_s, 120.0);
   EXPECT_EQ(s.carrier_wall_contact_rate_per_s, 35.5);

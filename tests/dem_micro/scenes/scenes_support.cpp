@@ -2,6 +2,8 @@
 // Helpers shared by the scene tests (see scenes_support.hpp).
 #include "scenes_support.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -75,6 +77,27 @@ double hand_work_of_separation(double gamma, double r_star, double e_star) {
   double s = integrand(a_min) + integrand(a0);
   for (int k = 1; k < n; ++k) s += (k % 2 ? 4.0 : 2.0) * integrand(a_min + k * h);
   return -s * h / 3.0;
+}
+
+void expect_same_collision_stats(const records::CollisionStats& a, const records::CollisionStats& b) {
+  EXPECT_EQ(a.carrier_carrier_rate_per_s, b.carrier_carrier_rate_per_s);
+  EXPECT_EQ(a.carrier_wall_rate_per_s, b.carrier_wall_rate_per_s);
+  EXPECT_EQ(a.agglomerate_carrier_rate_per_s, b.agglomerate_carrier_rate_per_s);
+  EXPECT_EQ(a.carrier_carrier_contact_rate_per_s, b.carrier_carrier_contact_rate_per_s);
+  EXPECT_EQ(a.carrier_wall_contact_rate_per_s, b.carrier_wall_contact_rate_per_s);
+  EXPECT_EQ(a.agglomerate_carrier_contact_rate_per_s, b.agglomerate_carrier_contact_rate_per_s);
+  EXPECT_EQ(a.cluster_carrier_rate_per_s, b.cluster_carrier_rate_per_s);
+  EXPECT_EQ(a.cluster_carrier_contact_rate_per_s, b.cluster_carrier_contact_rate_per_s);
+  EXPECT_EQ(a.free_clusters_per_carrier, b.free_clusters_per_carrier);
+  EXPECT_EQ(a.speed_probability, b.speed_probability);
+  ASSERT_EQ(a.speed_by_class.size(), b.speed_by_class.size());
+  for (std::size_t k = 0; k < a.speed_by_class.size(); ++k) {
+    EXPECT_EQ(a.speed_by_class[k].n_events, b.speed_by_class[k].n_events) << k;
+    EXPECT_EQ(a.speed_by_class[k].n_contact_begins, b.speed_by_class[k].n_contact_begins) << k;
+    EXPECT_EQ(a.speed_by_class[k].probability, b.speed_by_class[k].probability) << k;
+    EXPECT_EQ(a.speed_by_class[k].contact_probability, b.speed_by_class[k].contact_probability) << k;
+    EXPECT_EQ(a.speed_by_class[k].mean_m_s, b.speed_by_class[k].mean_m_s) << k;
+  }
 }
 
 }  // namespace admix::dem::test

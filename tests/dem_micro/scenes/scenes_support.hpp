@@ -6,6 +6,7 @@
 
 #include "dem_micro/scenes/agglomerate.hpp"
 #include "dem_micro/scenes/dispersion.hpp"
+#include "records/collision_stats.hpp"
 
 #include <string>
 
@@ -21,6 +22,10 @@ const Agglomerate& small_lattice_agglomerate();
 // sphere (E 1 GPa), n_drug drug of 1.5 um (E 100 MPa, Gamma 0.004 J/m^2: drug near the far pole
 // comes off at a few m/s, rolling friction as given), 10 GPa wall, seed 7.
 DispersionDef small_dispersion_def(int n_drug, double drug_rolling_friction = 0.0);
+
+// Every field of two collision statistics equal (rates and contact begins of every class, f(V)
+// per class, cluster-size rates, exposure), as a checkpoint or restart must keep them.
+void expect_same_collision_stats(const records::CollisionStats& a, const records::CollisionStats& b);
 
 // The message validate_dispersion gives for d, or "no error".
 std::string dispersion_error(const DispersionDef& d);

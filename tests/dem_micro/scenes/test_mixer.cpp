@@ -4,6 +4,7 @@
 // its interval, counts collisions, resumes from a checkpoint in the same bits; the carrier-only mode runs at a larger time step; multisphere
 // carriers of one shape share their models; a vibrating cell drives its load; bad input is named.
 #include "dem_micro/scenes/mixer.hpp"
+#include "scenes_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -134,26 +135,7 @@ TEST(Mixer, ResumedFromACheckpointEndsInTheSameBits) {
     EXPECT_EQ(r.steps, straight.steps);
     // The whole collision statistics: rates and contact begins of every class, f(V) per class,
     // the cluster-size rates and the exposure.
-    const records::CollisionStats& a = r.stats;
-    const records::CollisionStats& b = straight.stats;
-    EXPECT_EQ(a.carrier_carrier_rate_per_s, b.carrier_carrier_rate_per_s);
-    EXPECT_EQ(a.carrier_wall_rate_per_s, b.carrier_wall_rate_per_s);
-    EXPECT_EQ(a.agglomerate_carrier_rate_per_s, b.agglomerate_carrier_rate_per_s);
-    EXPECT_EQ(a.carrier_carrier_contact_rate_per_s, b.carrier_carrier_contact_rate_per_s);
-    EXPECT_EQ(a.carrier_wall_contact_rate_per_s, b.carrier_wall_contact_rate_per_s);
-    EXPECT_EQ(a.agglomerate_carrier_contact_rate_per_s, b.agglomerate_carrier_contact_rate_per_s);
-    EXPECT_EQ(a.cluster_carrier_rate_per_s, b.cluster_carrier_rate_per_s);
-    EXPECT_EQ(a.cluster_carrier_contact_rate_per_s, b.cluster_carrier_contact_rate_per_s);
-    EXPECT_EQ(a.free_clusters_per_carrier, b.free_clusters_per_carrier);
-    EXPECT_EQ(a.speed_probability, b.speed_probability);
-    ASSERT_EQ(a.speed_by_class.size(), b.speed_by_class.size());
-    for (std::size_t k = 0; k < a.speed_by_class.size(); ++k) {
-      EXPECT_EQ(a.speed_by_class[k].n_events, b.speed_by_class[k].n_events) << k;
-      EXPECT_EQ(a.speed_by_class[k].n_contact_begins, b.speed_by_class[k].n_contact_begins) << k;
-      EXPECT_EQ(a.speed_by_class[k].probability, b.speed_by_class[k].probability) << k;
-      EXPECT_EQ(a.speed_by_class[k].contact_probability, b.speed_by_class[k].contact_probability) << k;
-      EXPECT_EQ(a.speed_by_class[k].mean_m_s, b.speed_by_class[k].mean_m_s) << k;
-    }
+    test::expect_same_collision_stats(r.stats, straight.stats);
   }
   // A state of another definition, or a damaged one, is refused.
   MixerDef other = d;

@@ -7,6 +7,7 @@
 // another is one touch, and touches present at the drive's start are not collisions.
 #include "dem_micro/dem.hpp"
 #include "dem_micro/scenes/mixer_stats.hpp"
+#include "scenes_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -184,24 +185,7 @@ TEST(MixerCollisions, PairClassesAndPairsKeepTheirOwnHistories) {
   EXPECT_EQ(b.speed_by_class[1].n_contact_begins, 4);
   EXPECT_EQ(b.speed_by_class[1].n_events, 3);
   EXPECT_EQ(b.speed_by_class[2].n_events, 2);
-  EXPECT_DOUBLE_EQ(b.carrier_carrier_rate_per_s, a.carrier_carrier_rate_per_s);
-  EXPECT_DOUBLE_EQ(b.carrier_wall_rate_per_s, a.carrier_wall_rate_per_s);
-  EXPECT_DOUBLE_EQ(b.agglomerate_carrier_rate_per_s, a.agglomerate_carrier_rate_per_s);
-  EXPECT_DOUBLE_EQ(b.carrier_carrier_contact_rate_per_s, a.carrier_carrier_contact_rate_per_s);
-  EXPECT_DOUBLE_EQ(b.carrier_wall_contact_rate_per_s, a.carrier_wall_contact_rate_per_s);
-  EXPECT_DOUBLE_EQ(b.agglomerate_carrier_contact_rate_per_s, a.agglomerate_carrier_contact_rate_per_s);
-  EXPECT_EQ(b.cluster_carrier_rate_per_s, a.cluster_carrier_rate_per_s);
-  EXPECT_EQ(b.cluster_carrier_contact_rate_per_s, a.cluster_carrier_contact_rate_per_s);
-  EXPECT_EQ(b.free_clusters_per_carrier, a.free_clusters_per_carrier);
-  EXPECT_EQ(b.speed_probability, a.speed_probability);
-  ASSERT_EQ(b.speed_by_class.size(), a.speed_by_class.size());
-  for (std::size_t k = 0; k < a.speed_by_class.size(); ++k) {
-    EXPECT_EQ(b.speed_by_class[k].n_events, a.speed_by_class[k].n_events) << k;
-    EXPECT_EQ(b.speed_by_class[k].n_contact_begins, a.speed_by_class[k].n_contact_begins) << k;
-    EXPECT_EQ(b.speed_by_class[k].probability, a.speed_by_class[k].probability) << k;
-    EXPECT_EQ(b.speed_by_class[k].contact_probability, a.speed_by_class[k].contact_probability) << k;
-    EXPECT_DOUBLE_EQ(b.speed_by_class[k].mean_m_s, a.speed_by_class[k].mean_m_s) << k;
-  }
+  test::expect_same_collision_stats(b, a);
 }
 
 // Multisphere carriers 0 (particles 0, 1) and 1 (particle 2): a touch that passes from one
