@@ -237,6 +237,8 @@ struct StepContext {
   double displacement2_sum = 0.0;  // their sum: non-finite exactly when a position is
 };
 
+struct KickArrays;  // world_step.cpp
+
 class World {
  public:
   explicit World(WorldDef def);
@@ -485,6 +487,7 @@ class World {
   void stage_integrate_second(const StepContext& ctx);
   void stage_kick_kick_drift(const StepContext& ctx, StepContext& next);
   void kick_drift(std::size_t p, double h, double dt, Displacements& moved);
+  KickArrays kick_arrays();  // the particle arrays as plain pointers (world_step.cpp)
   void size_predicted();
   static void set_displacements(StepContext& ctx, const Displacements& moved);
   [[noreturn]] void throw_velocity_error(const StepContext& ctx) const;

@@ -159,8 +159,6 @@ bool World::list_still_valid(const StepContext& ctx) const {
   return true;
 }
 
-namespace {
-
 // The particle arrays of the kicks and the drift as plain pointers. Held in locals, they let the
 // compiler keep them, the step's constants and the displacement sums in registers across the
 // stores of a particle (a byte store to the flags may alias any object, so through the vectors
@@ -178,6 +176,8 @@ struct KickArrays {
   const double* inv_i;
   std::uint8_t* flags;
 };
+
+namespace {
 
 // The first half kick and the drift of particle p (sub-spheres move with their bodies).
 template <class Displacements>
@@ -215,15 +215,13 @@ template <class Displacements>
 
 }  // namespace
 
-// The arrays of this world (used by kick_drift and stage_kick_kick_drift only).
-#define ADMIX_KICK_ARRAYS                                                                                    \
-  KickArrays {                                                                                               \
-    x_.data(), v_.data(), w_.data(), vp_.data(), wp_.data(), f_.data(), t_.data(), x_build_.data(),          \
-        inv_m_.data(), inv_i_.data(), flags_.data()                                                          \
-  }
+KickArrays World::kick_arrays() {
+  return KickArrays{x_.data(),       v_.data(),     w_.data(),     vp_.data(), wp_.data(), f_.data(), t_.data(),
+                    x_build_.data(), inv_m_.data(), inv_i_.data(), flags_.data()};
+}
 
 [[gnu::always_inline]] inline void World::kick_drift(std::size_t p, double h, double dt, Displacements& moved) {
-  kick_drift_of(ADMIX_KICK_ARRAYS, p, h, dt, moved);
+  kick_drift_of(kick_arrays(), p, h, dt, moved);
 }
 
 void World::size_predicted() {
@@ -269,7 +267,7 @@ void World::stage_kick_kick_drift(const StepContext& ctx, StepContext& next) {
   Displacements moved;
   // Copies that nothing else sees, so that they stay in registers; the same operations in the
   // same order as stage_integrate_second then stage_integrate_first.
-  const KickArrays a = ADMIX_KICK_ARRAYS;
+  const KickArrays a = kick_arrays();
   const double hb = h;
   const double dtb = dt;
   Displacements mb;
@@ -289,7 +287,7 @@ double World::kick_particles(const std::size_t* ids, std::size_t lo, std::size_t
                              double dt_next, Displacements& moved) {
   // Locals, kept in registers (`moved` is the region's per-thread reduction variable), as in
   // stage_kick_kick_drift.
-  const KickArrays a = ADMIX_KICK_ARRAYS;
+  const KickArrays a = kick_arrays();
   const double h = 0.5 * ctx.dt;
   const double dt = dt_next;
   const std::uint8_t* late = plan_.late.data();
@@ -318,8 +316,6 @@ double World::kick_particles(const std::size_t* ids, std::size_t lo, std::size_t
   moved = m;
   return sum;
 }
-
-#undef ADMIX_KICK_ARRAYS
 
 void World::stage_integrate_second(const StepContext& ctx) {
   const double h = 0.5 * ctx.dt;
