@@ -140,7 +140,7 @@ void World::note_initial_velocity(const Vec3& v) {
 bool World::driven() const {
   if (moving_walls_) return true;
   if (def_.options.gravity && def_.options.gravity->squaredNorm() > 0.0) return true;
-  for (const Vec3& f : f_ext_)
+  for (const Vec3& f : pa_.f_ext)
     if (f.squaredNorm() > 0.0) return true;
   return false;
 }
@@ -295,23 +295,11 @@ int World::add_sphere(const SphereDef& s) {
   const Species& sp = def_.species[u(s.species)];
   const double m = sp.density * 4.0 / 3.0 * std::numbers::pi * std::pow(sp.radius, 3);
   const double inertia = 0.4 * m * sp.radius * sp.radius;
-  x_.push_back(s.position);
-  v_.push_back(s.frozen ? Vec3::Zero() : s.velocity);
-  w_.push_back(s.frozen ? Vec3::Zero() : s.omega);
-  f_.push_back(Vec3::Zero());
-  t_.push_back(Vec3::Zero());
-  r_.push_back(sp.radius);
-  m_.push_back(m);
-  inv_m_.push_back(s.frozen ? 0.0 : 1.0 / m);
-  inv_i_.push_back(s.frozen ? 0.0 : 1.0 / inertia);
-  sp_.push_back(s.species);
-  flags_.push_back(s.frozen ? kFrozen : 0);
-  x_build_.push_back(s.position);
+  pa_.add(s.position, s.frozen ? Vec3::Zero() : s.velocity, s.frozen ? Vec3::Zero() : s.omega, sp.radius, m,
+          s.frozen ? 0.0 : 1.0 / m, s.frozen ? 0.0 : 1.0 / inertia, s.species, s.frozen ? kFrozen : 0);
   wall_row_.push_back(s.species);
-  body_of_.push_back(-1);
-  member_ordinal_.push_back(-1);
+  book_.add_free();
   track_.push_back(tracks_species(s.species) ? 1 : 0);
-  if (!f_ext_.empty()) f_ext_.push_back(Vec3::Zero());
   for (std::size_t wi = 0; wi < def_.walls.size(); ++wi) {
     wall_hist_[wi].push_back(ContactHistory{});
     wall_f_[wi].push_back(Vec3::Zero());
@@ -321,72 +309,68 @@ int World::add_sphere(const SphereDef& s) {
   list_dirty_ = true;
   forces_valid_ = false;
   note_initial_velocity(s.frozen ? Vec3::Zero() : s.velocity);
-  return static_cast<int>(x_.size() - 1);
+  return static_cast<int>(pa_.size() - 1);
 }
 
 void World::set_position(int id, const Vec3& x) {
-  if (flags_[u(id)] & kMember) throw std::invalid_argument("set_position: particle " + std::to_string(id) + " is a sub-sphere of body " + std::to_string(body_of_[u(id)]) + " (use set_body_pose)");
-  x_[u(id)] = x;
+  if (pa_.flags[u(id)] & kMember) throw std::invalid_argument("set_position: particle " + std::to_string(id) + " is a sub-sphere of body " + std::to_string(book_.body_of[u(id)]) + " (use set_body_pose)");
+  pa_.x[u(id)] = x;
   list_dirty_ = true;
   forces_valid_ = false;
   note_outside_change();
 }
 void World::set_velocity(int id, const Vec3& v) {
-  if (flags_[u(id)] & kMember) throw std::invalid_argument("set_velocity: particle " + std::to_string(id) + " is a sub-sphere (use set_body_velocity)");
+  if (pa_.flags[u(id)] & kMember) throw std::invalid_argument("set_velocity: particle " + std::to_string(id) + " is a sub-sphere (use set_body_velocity)");
   if (is_frozen(id) || is_removed(id)) return;
-  v_[u(id)] = v;
-  flags_[u(id)] |= kVelocitySet;
+  pa_.v[u(id)] = v;
+  pa_.flags[u(id)] |= kVelocitySet;
   note_outside_change();
 }
 void World::set_omega(int id, const Vec3& w) {
-  if (flags_[u(id)] & kMember) throw std::invalid_argument("set_omega: particle " + std::to_string(id) + " is a sub-sphere (use set_body_velocity)");
+  if (pa_.flags[u(id)] & kMember) throw std::invalid_argument("set_omega: particle " + std::to_string(id) + " is a sub-sphere (use set_body_velocity)");
   if (is_frozen(id) || is_removed(id)) return;
-  w_[u(id)] = w;
-  flags_[u(id)] |= kSpinSet;
+  pa_.w[u(id)] = w;
+  pa_.flags[u(id)] |= kSpinSet;
   note_outside_change();
 }
 void World::set_frozen(int id, bool frozen) {
   const std::size_t p = u(id);
-  if (flags_[p] & kMember) throw std::invalid_argument("set_frozen: particle " + std::to_string(id) + " is a sub-sphere (bodies are frozen in their BodyDef)");
-  if (flags_[p] & kRemoved) return;
-  const double inertia = 0.4 * m_[p] * r_[p] * r_[p];
+  if (pa_.flags[p] & kMember) throw std::invalid_argument("set_frozen: particle " + std::to_string(id) + " is a sub-sphere (bodies are frozen in their BodyDef)");
+  if (pa_.flags[p] & kRemoved) return;
+  const double inertia = 0.4 * pa_.m[p] * pa_.r[p] * pa_.r[p];
   if (frozen) {
-    flags_[p] |= kFrozen;
-    v_[p].setZero();
-    w_[p].setZero();
-    inv_m_[p] = 0.0;
-    inv_i_[p] = 0.0;
+    pa_.pin(p, kFrozen);
   } else {
-    flags_[p] &= static_cast<std::uint8_t>(~kFrozen);
-    inv_m_[p] = 1.0 / m_[p];
-    inv_i_[p] = 1.0 / inertia;
+    pa_.flags[p] &= static_cast<std::uint8_t>(~kFrozen);
+    pa_.inv_m[p] = 1.0 / pa_.m[p];
+    pa_.inv_i[p] = 1.0 / inertia;
   }
   list_dirty_ = true;
   forces_valid_ = false;
   note_outside_change();
 }
 void World::set_external_force(int id, const Vec3& f) {
-  if (f_ext_.empty()) f_ext_.assign(x_.size(), Vec3::Zero());
-  f_ext_[u(id)] = f;
+  if (pa_.f_ext.empty()) pa_.f_ext.assign(pa_.size(), Vec3::Zero());
+  pa_.f_ext[u(id)] = f;
   forces_valid_ = false;
   note_outside_change();
 }
 
 std::size_t World::species_model_index(std::size_t i, std::size_t j) const {
   const std::size_t ns = def_.species.size();
-  const std::size_t fi = flags_[i] & kFrozen;
-  const std::size_t fj = flags_[j] & kFrozen;
-  return ((u(sp_[i]) * ns + u(sp_[j])) * 2 + fi) * 2 + fj;
+  const std::size_t fi = pa_.flags[i] & kFrozen;
+  const std::size_t fj = pa_.flags[j] & kFrozen;
+  return ((u(pa_.sp[i]) * ns + u(pa_.sp[j])) * 2 + fi) * 2 + fj;
 }
 std::size_t World::model_index(std::size_t i, std::size_t j) {
-  if (!((flags_[i] | flags_[j]) & kMember)) return species_model_index(i, j);
+  if (!((pa_.flags[i] | pa_.flags[j]) & kMember)) return species_model_index(i, j);
   // Kind of a particle: 2 species + frozen for a free sphere, 2 n_species + ordinal for a sub-sphere.
   const std::size_t ns2 = 2 * def_.species.size();
   auto kind = [&](std::size_t p) -> std::uint64_t {
     // A sub-sphere's kind is its template sub-sphere (shared by the bodies of one shape) and its
     // frozen flag (m* of a frozen body is infinite).
-    return member_ordinal_[p] >= 0 ? ns2 + 2 * u(member_kind_[u(member_ordinal_[p])]) + (flags_[p] & kFrozen)
-                                   : 2 * u(sp_[p]) + (flags_[p] & kFrozen);
+    return book_.member_ordinal[p] >= 0 ? ns2 + 2 * u(book_.kind(p)) + (pa_.flags[p] & kFrozen)
+                                        : 2 * u(pa_.sp[p]) + (pa_.flags[p] & kFrozen);
   };
   const std::uint64_t key = (kind(i) << 32) | kind(j);
   const auto it = model_cache_.find(key);
@@ -396,29 +380,30 @@ std::size_t World::model_index(std::size_t i, std::size_t j) {
   return models_.size() - 1;
 }
 PairMaterial World::pair_material(int id_i, int id_j) const {
-  if (!((flags_[u(id_i)] | flags_[u(id_j)]) & kMember)) return models_[species_model_index(u(id_i), u(id_j))].pm;
+  if (!((pa_.flags[u(id_i)] | pa_.flags[u(id_j)]) & kMember)) return models_[species_model_index(u(id_i), u(id_j))].pm;
   return make_pair_model(u(id_i), u(id_j)).pm;
 }
 ContactScale World::contact_scale(int id_i, int id_j) const {
-  if (!((flags_[u(id_i)] | flags_[u(id_j)]) & kMember)) return models_[species_model_index(u(id_i), u(id_j))].cs;
+  if (!((pa_.flags[u(id_i)] | pa_.flags[u(id_j)]) & kMember)) return models_[species_model_index(u(id_i), u(id_j))].cs;
   return make_pair_model(u(id_i), u(id_j)).cs;
 }
 
 bool World::uses_parallel_path() const {
-  return threads_ > 1 && x_.size() >= def_.options.parallel_min_particles;
+  return threads_ > 1 && pa_.size() >= def_.options.parallel_min_particles;
 }
 
 // Sub-spheres carry m = 0 in the particle arrays; their bodies add their own share.
 double World::kinetic_energy_translational() const {
   double e = 0.0;
-  for (std::size_t p = 0; p < x_.size(); ++p) e += 0.5 * m_[p] * v_[p].squaredNorm();
-  for (const Body& b : bodies_) e += translational_kinetic_energy(b.state);
+  for (std::size_t p = 0; p < pa_.size(); ++p) e += 0.5 * pa_.m[p] * pa_.v[p].squaredNorm();
+  for (const Body& b : book_.bodies) e += translational_kinetic_energy(b.state);
   return e;
 }
 double World::kinetic_energy_rotational() const {
   double e = 0.0;
-  for (std::size_t p = 0; p < x_.size(); ++p) e += 0.5 * 0.4 * m_[p] * r_[p] * r_[p] * w_[p].squaredNorm();
-  for (const Body& b : bodies_) e += rotational_kinetic_energy(b.state);
+  for (std::size_t p = 0; p < pa_.size(); ++p)
+    e += 0.5 * 0.4 * pa_.m[p] * pa_.r[p] * pa_.r[p] * pa_.w[p].squaredNorm();
+  for (const Body& b : book_.bodies) e += rotational_kinetic_energy(b.state);
   return e;
 }
 double World::contact_potential_energy() const {
@@ -426,10 +411,10 @@ double World::contact_potential_energy() const {
   for (std::size_t k = 0; k < list_.size(); ++k) {
     if (!list_.history[k].touching) continue;
     const PairModel& mod = model_of_pair(k);
-    e += contact_energy(mod.pm, mod.cs, pair_delta_[k]);
+    e += contact_energy(mod.pm, mod.cs, pairs_.delta[k]);
   }
   for (std::size_t wi = 0; wi < def_.walls.size(); ++wi) {
-    for (std::size_t p = 0; p < x_.size(); ++p) {
+    for (std::size_t p = 0; p < pa_.size(); ++p) {
       if (!wall_hist_[wi][p].touching) continue;
       const PairModel& mod = wall_model(wi, p);
       e += contact_energy(mod.pm, mod.cs, wall_delta_[wi][p]);
@@ -439,16 +424,16 @@ double World::contact_potential_energy() const {
 }
 Vec3 World::linear_momentum() const {
   Vec3 P = Vec3::Zero();
-  for (std::size_t p = 0; p < x_.size(); ++p) P += m_[p] * v_[p];
-  for (const Body& b : bodies_) P += b.state.mass * b.state.velocity;
+  for (std::size_t p = 0; p < pa_.size(); ++p) P += pa_.m[p] * pa_.v[p];
+  for (const Body& b : book_.bodies) P += b.state.mass * b.state.velocity;
   return P;
 }
 Vec3 World::angular_momentum(const Vec3& origin) const {
   Vec3 L = Vec3::Zero();
-  for (std::size_t p = 0; p < x_.size(); ++p) {
-    L += m_[p] * (x_[p] - origin).cross(v_[p]) + 0.4 * m_[p] * r_[p] * r_[p] * w_[p];
+  for (std::size_t p = 0; p < pa_.size(); ++p) {
+    L += pa_.m[p] * (pa_.x[p] - origin).cross(pa_.v[p]) + 0.4 * pa_.m[p] * pa_.r[p] * pa_.r[p] * pa_.w[p];
   }
-  for (const Body& b : bodies_) L += b.state.mass * (b.state.position - origin).cross(b.state.velocity) + b.state.angular_momentum;
+  for (const Body& b : book_.bodies) L += b.state.mass * (b.state.position - origin).cross(b.state.velocity) + b.state.angular_momentum;
   return L;
 }
 
@@ -462,8 +447,8 @@ std::vector<ContactInfo> World::contacts(bool touching_only) const {
     c.i = list_.owner[k];
     c.j = list_.partner[k];
     c.touching = touching;
-    c.overlap = k < pair_delta_.size() ? pair_delta_[k] : 0.0;
-    c.force_on_i = k < pair_f_.size() ? pair_f_[k] : Vec3::Zero();
+    c.overlap = k < pairs_.delta.size() ? pairs_.delta[k] : 0.0;
+    c.force_on_i = k < pairs_.f.size() ? pairs_.f[k] : Vec3::Zero();
     c.contact_radius = touching ? list_.history[k].a : 0.0;
     out.push_back(c);
   }
@@ -477,7 +462,7 @@ std::size_t World::n_touching() const {
 std::vector<WallContactInfo> World::wall_contacts() const {
   std::vector<WallContactInfo> out;
   for (std::size_t wi = 0; wi < def_.walls.size(); ++wi) {
-    for (std::size_t p = 0; p < x_.size(); ++p) {
+    for (std::size_t p = 0; p < pa_.size(); ++p) {
       if (!wall_hist_[wi][p].touching) continue;
       out.push_back(WallContactInfo{static_cast<int>(wi), static_cast<int>(p), wall_delta_[wi][p], wall_f_[wi][p]});
     }

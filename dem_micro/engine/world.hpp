@@ -10,169 +10,35 @@
 // The sum order is fixed by the list, not by the threads, so a run gives the same bits for any
 // thread count, serial or OpenMP. Particle ids are indices, stable for the life of the world
 // (a particle that leaves a bounded domain is flagged removed, never renumbered).
+// The state is grouped by who reads it in the step: the per-particle arrays of the hot loops
+// (particle_arrays.hpp), the per-pair scratch of the pair loop (pair_scratch.hpp), the rigid
+// bodies (body_book.hpp) and what the step and its threads pass between stages
+// (step_scratch.hpp); the records a world is made from and reports with are in world_def.hpp.
 #pragma once
 
 #include "dem_micro/contact/contact_law.hpp"
+#include "dem_micro/engine/body_book.hpp"
 #include "dem_micro/engine/neighbor_list.hpp"
+#include "dem_micro/engine/pair_scratch.hpp"
+#include "dem_micro/engine/particle_arrays.hpp"
 #include "dem_micro/engine/rigid_body.hpp"
 #include "dem_micro/engine/species.hpp"
+#include "dem_micro/engine/step_scratch.hpp"
 #include "dem_micro/engine/walls.hpp"
+#include "dem_micro/engine/world_def.hpp"
 
 #include <algorithm>
 #include <cstdint>
-#include <exception>
-#include <limits>
-#include <optional>
 #include <span>
 #include <unordered_map>
-#include <stdexcept>
-#include <string>
 #include <vector>
 
 namespace admix::dem {
-
-// An axis-aligned box the particles must stay in.
-struct Domain {
-  Vec3 lo = Vec3::Constant(-1.0);
-  Vec3 hi = Vec3::Constant(1.0);
-  enum class Policy { Throw, Remove } policy = Policy::Throw;  // Remove: flag the particle removed, record it
-};
 
 // Which bound set the time step (World::dt_bound; docs/methods/engine.md#time-step).
 enum class DtBound { Given, Rayleigh, AdhesiveStroke, HertzContact };
 // "given", "rayleigh", "adhesive_stroke", "hertz_contact" (the names of the summaries and JSON).
 const char* dt_bound_name(DtBound b);
-
-// What the world does when an undriven run gains energy (World::energy_creation).
-enum class EnergyCheck { Off, Warn, Fail };
-
-struct WorldOptions {
-  // Time step: dt > 0 is taken as given; 0 = the smallest of three bounds (World::dt_bounds):
-  //   rayleigh         dt_fraction x the Rayleigh time of the smallest species (Thornton's
-  //                    elastic bound; it ignores adhesion and speed);
-  //   adhesive_stroke  v dt <= stroke_fraction x delta_C, the smallest break range (JKR: delta_C)
-  //                    of an adhesive species or wall pair, so an attached contact is crossed from touch
-  //                    to pull-off in several steps (at 0.2 of the Rayleigh time and 1-3 m/s one
-  //                    step skips the attached branch and an undamped pair rebounds with e > 1);
-  //   hertz_contact    dt <= contact_fraction x the shortest Hertz contact time of a species or
-  //                    wall pair at v, 2.87 (m*^2 / (R* E*^2 v))^(1/5) (Johnson 1985, §11.4), and
-  //                    x the contact time pi sqrt(m*/k_n) of a linear spring-dashpot pair (any v).
-  // v is max_relative_speed, or when that is 0 the largest relative speed of the initial state:
-  // the diagonal of the box spanned by the velocities of the particles added so far (and zero,
-  // for targets at rest), or a particle's speed plus the fastest wall surface. Until the first
-  // step the time step follows the particles added; a scene that reads dt() earlier, or gives
-  // its particles their speed later (set_velocity), sets max_relative_speed. The fractions
-  // come from the error table in BENCHMARKS.md ("Time step against error and cost").
-  // A given dt at or above the Rayleigh time is an error.
-  double dt = 0.0;                  // s
-  double dt_fraction = 0.2;         // of the Rayleigh time, in (0, 1)
-  double max_relative_speed = 0.0;  // m/s, >= 0; 0 = from the initial state
-  double stroke_fraction = 0.5;     // of delta_C per step at max_relative_speed, > 0
-  double contact_fraction = 0.05;   // of the Hertz contact time at max_relative_speed, > 0
-  // Energy creation: every energy_check_interval steps of a run with no drive (no gravity, no
-  // moving wall, no body force), the total energy KE + contact_potential_energy() is compared
-  // with the one measured at the first check after the last outside change (a setter, an added
-  // particle, a loaded state). A rise above energy_tolerance x (|KE| + |U|) of that reference is
-  // recorded (World::energy_creation); with Fail it also stops the run (SimulationError).
-  EnergyCheck energy_check = EnergyCheck::Warn;
-  double energy_tolerance = 1e-3;
-  std::int64_t energy_check_interval = 1000;
-  double skin = 0.0;                // m; 0 = automatic (0.4 R_min, at least twice the largest break range); must
-                                    // exceed every pair's break range (ContactScale::break_gap; JKR: delta_C)
-  // m; pairs whose gap at a rebuild is in [skin, skin + watch_shell) are watched with their own
-  // gap, so the list is rebuilt only when one of them may close or displacements exceed the whole
-  // watch distance (world_step.cpp, stage_detect); < 0 = automatic (3 x skin, at most
-  // R_min - skin), 0 = none.
-  double watch_shell = -1.0;
-  double max_overlap_fraction = 0.5;  // delta > this x R* stops the run (runaway overlap)
-  std::optional<Vec3> gravity;      // m/s^2; none unless a scene asks
-  std::optional<Domain> domain;     // none: unbounded
-  int threads = 1;                  // OpenMP threads for large scenes; 0 = omp_get_max_threads()
-  // Below this the serial path runs (no OpenMP overhead): two threads give 1.35x on the 1260
-  // particles of configs/mix/couette_small.toml (BENCHMARKS.md, "couette_small on two threads").
-  std::size_t parallel_min_particles = 1000;
-  // Contact begin/end events (World::events): off unless a scene counts collisions. With
-  // event_species non-empty only pairs with at least one particle of a listed species (a body's
-  // sub-spheres have the body's species) and wall contacts of such particles are recorded.
-  bool contact_events = false;
-  std::vector<int> event_species;
-};
-
-struct WorldDef {
-  std::vector<Species> species;
-  std::vector<PairOverride> pairs;
-  std::vector<WallDef> walls;
-  WorldOptions options{};
-};
-
-struct SphereDef {
-  int species = 0;
-  Vec3 position = Vec3::Zero();
-  Vec3 velocity = Vec3::Zero();
-  Vec3 omega = Vec3::Zero();
-  bool frozen = false;  // fixed in space (infinite mass for contacts), never integrated
-};
-
-// A rigid multisphere body (docs/methods/engine.md#integration, §4): the sub-spheres are particles of the
-// world (ids first .. first + count - 1) that carry contacts with their own radius, so R* and
-// adhesion follow the local curvature, and a fine touching two or three sub-spheres has two or
-// three contacts. The body integrates as one rigid body (rigid_body.hpp: NO_SQUISH splitting);
-// m* of a contact with a sub-sphere uses the body's mass. Sub-spheres of one body never contact
-// each other. Mass and inertia come from the template (mesh or union grid, never summed spheres).
-struct BodyDef {
-  int species = 0;                   // material (E, nu, e, mu, Gamma); the species radius and density are not used
-  std::vector<Vec3> offsets;         // sub-sphere centres in the body (principal) frame, m
-  std::vector<double> radii;         // sub-sphere radii, m, > 0
-  // Optional per sub-sphere ("site") work of adhesion Gamma_k of the body's surface, J/m^2. It
-  // replaces the species' own Gamma_bb in every pair with this site: Gamma_k,j = Gamma_bj
-  // sqrt(Gamma_k / Gamma_bb), which is sqrt(Gamma_k Gamma_jj) under the default combining rule and
-  // scales an explicit pair value by the same factor; it needs Gamma_bb > 0. Empty: the species' value.
-  std::vector<double> site_work_of_adhesion;
-  double mass = 0.0;                         // kg, > 0
-  Vec3 principal_inertia = Vec3::Zero();     // body-frame diagonal, kg m^2, > 0
-  Vec3 position = Vec3::Zero();              // centre of mass, m
-  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // body -> space
-  Vec3 velocity = Vec3::Zero();
-  Vec3 omega = Vec3::Zero();                 // space frame, rad/s
-  bool frozen = false;                       // fixed in space (infinite mass for contacts), never integrated
-  // Bodies with the same shape id (>= 0) share one template: their sub-sphere radii, site energies,
-  // mass and inertia must be equal (checked), and the contact models of a template sub-sphere
-  // (with every species and wall) are derived once for all of them, so hundreds of carriers of
-  // one shape cost no more models than one. -1: a shape of its own.
-  int shape = -1;
-};
-
-// A contact that began (surfaces touched, history.touching false -> true) or ended (pull-off,
-// true -> false) in a step. normal_speed is the approach speed (v_i - v_j) . n at the step's
-// half-step velocities, n from i to j (> 0: closing); for a wall event j = -1 - wall index and
-// v_j is the wall's surface velocity.
-struct ContactEvent {
-  std::int64_t step = 0;
-  int i = 0;
-  int j = 0;
-  bool begin = true;
-  double normal_speed = 0.0;
-};
-
-// A stopped run: which check, which step, which particles and contact (-1 where none).
-class SimulationError : public std::runtime_error {
- public:
-  enum class Kind { NonFinite, RunawayOverlap, LeftDomain, EnergyCreated };
-  SimulationError(Kind kind, std::int64_t step, int particle_i, int particle_j, int contact, const std::string& what)
-      : std::runtime_error(what), kind_(kind), step_(step), i_(particle_i), j_(particle_j), contact_(contact) {}
-  [[nodiscard]] Kind kind() const { return kind_; }
-  [[nodiscard]] std::int64_t step() const { return step_; }
-  [[nodiscard]] int particle_i() const { return i_; }
-  [[nodiscard]] int particle_j() const { return j_; }
-  [[nodiscard]] int contact() const { return contact_; }
-
- private:
-  Kind kind_;
-  std::int64_t step_;
-  int i_;
-  int j_;
-  int contact_;
-};
 
 // A listed particle pair as the last force evaluation saw it.
 struct ContactInfo {
@@ -224,19 +90,6 @@ struct WorldStats {
   [[nodiscard]] double particle_steps_per_second() const { return seconds > 0.0 ? particle_steps / seconds : 0.0; }
 };
 
-// Everything the stages of one step share (no globals).
-struct StepContext {
-  double dt = 0.0;
-  double time = 0.0;         // time at the end of the step
-  std::int64_t step = 0;     // index of the step being taken (0-based)
-  bool parallel = false;
-  int threads = 1;
-  double max_overlap = 0.0;  // over pairs and walls, this step
-  double max_displacement2 = 0.0;  // largest squared displacement since the last rebuild (from the drift)
-  double displacement_box2 = 0.0;  // squared diagonal of the box spanned by those displacements
-  double displacement2_sum = 0.0;  // their sum: non-finite exactly when a position is
-};
-
 struct KickArrays;  // world_step.cpp
 
 class World {
@@ -245,22 +98,22 @@ class World {
 
   // ---- particles ----
   int add_sphere(const SphereDef& s);
-  [[nodiscard]] std::size_t n_particles() const { return x_.size(); }
+  [[nodiscard]] std::size_t n_particles() const { return pa_.size(); }
   [[nodiscard]] std::size_t n_active() const { return n_particles() - removed_.size(); }
-  [[nodiscard]] const Vec3& position(int id) const { return x_[u(id)]; }
-  [[nodiscard]] const Vec3& velocity(int id) const { return v_[u(id)]; }
-  [[nodiscard]] const Vec3& omega(int id) const { return w_[u(id)]; }
-  [[nodiscard]] const Vec3& force(int id) const { return f_[u(id)]; }
-  [[nodiscard]] const Vec3& torque(int id) const { return t_[u(id)]; }
-  [[nodiscard]] double radius(int id) const { return r_[u(id)]; }
-  [[nodiscard]] double mass(int id) const { return m_[u(id)]; }
-  [[nodiscard]] int species_of(int id) const { return sp_[u(id)]; }
-  [[nodiscard]] bool is_frozen(int id) const { return (flags_[u(id)] & kFrozen) != 0; }
-  [[nodiscard]] bool is_removed(int id) const { return (flags_[u(id)] & kRemoved) != 0; }
-  [[nodiscard]] std::span<const Vec3> positions() const { return x_; }
-  [[nodiscard]] std::span<const Vec3> velocities() const { return v_; }
-  [[nodiscard]] std::span<const Vec3> omegas() const { return w_; }
-  [[nodiscard]] std::span<const double> radii() const { return r_; }
+  [[nodiscard]] const Vec3& position(int id) const { return pa_.x[u(id)]; }
+  [[nodiscard]] const Vec3& velocity(int id) const { return pa_.v[u(id)]; }
+  [[nodiscard]] const Vec3& omega(int id) const { return pa_.w[u(id)]; }
+  [[nodiscard]] const Vec3& force(int id) const { return pa_.f[u(id)]; }
+  [[nodiscard]] const Vec3& torque(int id) const { return pa_.t[u(id)]; }
+  [[nodiscard]] double radius(int id) const { return pa_.r[u(id)]; }
+  [[nodiscard]] double mass(int id) const { return pa_.m[u(id)]; }
+  [[nodiscard]] int species_of(int id) const { return pa_.sp[u(id)]; }
+  [[nodiscard]] bool is_frozen(int id) const { return (pa_.flags[u(id)] & kFrozen) != 0; }
+  [[nodiscard]] bool is_removed(int id) const { return (pa_.flags[u(id)] & kRemoved) != 0; }
+  [[nodiscard]] std::span<const Vec3> positions() const { return pa_.x; }
+  [[nodiscard]] std::span<const Vec3> velocities() const { return pa_.v; }
+  [[nodiscard]] std::span<const Vec3> omegas() const { return pa_.w; }
+  [[nodiscard]] std::span<const double> radii() const { return pa_.r; }
   void set_position(int id, const Vec3& x);  // forces a list rebuild
   void set_velocity(int id, const Vec3& v);
   void set_omega(int id, const Vec3& w);
@@ -272,16 +125,16 @@ class World {
   // Adds the body and its sub-spheres (ids are returned by body_first / body_size); throws
   // std::invalid_argument naming the body and the sub-sphere for bad input.
   int add_body(const BodyDef& b);
-  [[nodiscard]] std::size_t n_bodies() const { return bodies_.size(); }
-  [[nodiscard]] int body_of(int id) const { return body_of_[u(id)]; }  // -1: a free sphere
-  [[nodiscard]] int body_first(int body) const { return bodies_[u(body)].first; }
-  [[nodiscard]] int body_size(int body) const { return bodies_[u(body)].count; }
-  [[nodiscard]] const RigidBodyState& body_state(int body) const { return bodies_[u(body)].state; }
-  [[nodiscard]] bool body_frozen(int body) const { return bodies_[u(body)].frozen; }
-  [[nodiscard]] bool body_removed(int body) const { return bodies_[u(body)].removed; }
+  [[nodiscard]] std::size_t n_bodies() const { return book_.bodies.size(); }
+  [[nodiscard]] int body_of(int id) const { return book_.body_of[u(id)]; }  // -1: a free sphere
+  [[nodiscard]] int body_first(int body) const { return book_.bodies[u(body)].first; }
+  [[nodiscard]] int body_size(int body) const { return book_.bodies[u(body)].count; }
+  [[nodiscard]] const RigidBodyState& body_state(int body) const { return book_.bodies[u(body)].state; }
+  [[nodiscard]] bool body_frozen(int body) const { return book_.bodies[u(body)].frozen; }
+  [[nodiscard]] bool body_removed(int body) const { return book_.bodies[u(body)].removed; }
   [[nodiscard]] Vec3 body_omega(int body) const;
   // Force and torque (about the centre of mass) on the body from the last force evaluation.
-  [[nodiscard]] const BodyWrench& body_wrench(int body) const { return bodies_[u(body)].wrench; }
+  [[nodiscard]] const BodyWrench& body_wrench(int body) const { return book_.bodies[u(body)].wrench; }
   // Moves a body rigidly (forces a list rebuild); velocities of a frozen body stay zero.
   void set_body_pose(int body, const Vec3& position, const Eigen::Quaterniond& orientation);
   void set_body_velocity(int body, const Vec3& velocity, const Vec3& omega);
@@ -361,16 +214,6 @@ class World {
     PairMaterial pm{};
     ContactScale cs{};
   };
-  struct Body {
-    RigidBodyState state;
-    std::vector<Vec3> offsets;
-    int species = 0;
-    int first = 0;
-    int count = 0;
-    bool frozen = false;
-    bool removed = false;
-    BodyWrench wrench;
-  };
   static std::size_t u(int id) { return static_cast<std::size_t>(id); }
   [[nodiscard]] bool tracks_species(int species) const {
     if (!def_.options.contact_events) return false;
@@ -382,56 +225,10 @@ class World {
   [[nodiscard]] std::size_t model_index(std::size_t i, std::size_t j);
   [[nodiscard]] std::size_t species_model_index(std::size_t i, std::size_t j) const;
   [[nodiscard]] PairModel make_pair_model(std::size_t i, std::size_t j) const;
-  [[nodiscard]] const PairModel& model_of_pair(std::size_t k) const { return models_[u(pair_model_[k])]; }
+  [[nodiscard]] const PairModel& model_of_pair(std::size_t k) const { return models_[u(pairs_.model[k])]; }
   [[nodiscard]] const PairModel& wall_model(std::size_t wall, std::size_t p) const {
     return wall_models_[u(wall_row_[p]) * def_.walls.size() + wall];
   }
-  // Displacements since the last list build, for the rebuild test of stage_detect.
-  struct Displacements {
-    double max2 = 0.0;
-    double sum2 = 0.0;
-    double lo[3] = {kInf, kInf, kInf};
-    double hi[3] = {-kInf, -kInf, -kInf};
-    void add(const Vec3& d) {
-      const double d2 = d.squaredNorm();
-      max2 = d2 > max2 ? d2 : max2;
-      sum2 += d2;
-      for (int a = 0; a < 3; ++a) {
-        lo[a] = d[a] < lo[a] ? d[a] : lo[a];
-        hi[a] = d[a] > hi[a] ? d[a] : hi[a];
-      }
-    }
-    void merge(const Displacements& o) {
-      max2 = o.max2 > max2 ? o.max2 : max2;
-      sum2 += o.sum2;
-      for (int a = 0; a < 3; ++a) {
-        lo[a] = o.lo[a] < lo[a] ? o.lo[a] : lo[a];
-        hi[a] = o.hi[a] > hi[a] ? o.hi[a] : hi[a];
-      }
-    }
-    // Squared diagonal of the box the displacements span (infinite when there are none).
-    [[nodiscard]] double box2() const {
-      double b = 0.0;
-      for (int a = 0; a < 3; ++a) b += (hi[a] - lo[a]) * (hi[a] - lo[a]);
-      return b;
-    }
-    static constexpr double kInf = std::numeric_limits<double>::infinity();
-  };
-  // What one range of the threaded step collects (pair events in the pair loop, the rest in the
-  // reduce), in pair and particle order; aligned so that two ranges' vectors never share a cache line.
-  struct alignas(64) ThreadScratch {
-    struct Walls {
-      std::vector<std::vector<ContactEvent>> events;  // per wall
-      std::vector<std::vector<int>> powered;          // per wall: particles whose wall power is nonzero
-    };
-    std::vector<ContactEvent> pair_events;
-    Walls walls;       // of the particles that are not late (in the region)
-    Walls late_walls;  // of the late ones (after it)
-    std::size_t bad_pair = 0;    // the lowest bad pair of the range (the list size: none)
-    double max_delta = 0.0;      // the largest overlap of its pairs and wall contacts
-    std::exception_ptr error;    // the first error of its particles (walls), at particle error_at
-    std::size_t error_at = 0;
-  };
   // Sub-sphere x, v, w from the body state; their displacements go to `moved` when given.
   void place_members(Body& b, Displacements* moved = nullptr);
   void stage_reduce_bodies(StepContext& ctx);
@@ -456,7 +253,6 @@ class World {
   void stage_detect(StepContext& ctx);
   [[nodiscard]] bool list_still_valid(const StepContext& ctx) const;
   void stage_contact_forces(StepContext& ctx);
-  void size_pair_scratch();
   // The pair loop, for one law (contact_laws.hpp) and one reduction (serial sums over the whole
   // list, or range `range` of plan_ with sums in place and stored wrenches for the threaded path),
   // world_pair_loop.cpp.
@@ -499,7 +295,7 @@ class World {
   void wall_forces(std::size_t p, StepContext& ctx, double& max_delta);
   void wall_contact(std::size_t p, std::size_t wi, StepContext& ctx, double& max_delta);
   // Which walls each particle can reach before the next rebuild, from the positions x_ref the
-  // displacements are measured from (x_build_), and the per-step test that they still hold.
+  // displacements are measured from (pa_.x_build), and the per-step test that they still hold.
   void make_wall_reach(std::span<const Vec3> x_ref);
   void check_wall_reach(const StepContext& ctx);
   // After a force evaluation: contact events (pairs, walls) and, when time advanced, the work of
@@ -558,27 +354,10 @@ class World {
   std::vector<int> wall_row_;           // per particle: its species, or n_species + sub-sphere ordinal
   std::vector<WallState> wall_now_;
 
-  // Structure of arrays (hot fields first).
-  std::vector<Vec3> x_, v_, w_, f_, t_;
-  std::vector<double> r_, inv_m_, inv_i_, m_;
-  std::vector<int> sp_;
-  std::vector<std::uint8_t> flags_;
-  std::vector<Vec3> vp_, wp_;  // predicted v(t+dt), w(t+dt) for the dashpots (world_step.cpp)
-  std::vector<Vec3> x_build_;
-  std::vector<Vec3> f_ext_;  // empty unless a body force was set
+  ParticleArrays pa_;  // per particle: the state the hot loops read and write
 
   NeighborList list_;
-  // Per pair: results of the last evaluation (tensile/overlap for observables; per-pair wrenches
-  // for the deterministic parallel reduction).
-  std::vector<int> pair_model_;
-  ContactLawKind pair_law_ = ContactLawKind::Jkr;  // the law of every listed pair, unless mixed
-  bool pair_laws_mixed_ = false;
-  std::vector<Vec3> pair_f_, pair_ti_, pair_tj_;
-  std::vector<double> pair_delta_;
-  // Between the two stages of the pair loop (world_pair_loop.cpp): state, normal, elastic force.
-  std::vector<std::uint8_t> pair_state_;
-  std::vector<Vec3> pair_n_;
-  std::vector<double> pair_fne_;
+  PairScratch pairs_;  // per listed pair: models, the pair loop's stages, results
   // Per wall and particle (dense: walls are few).
   std::vector<std::vector<ContactHistory>> wall_hist_;
   std::vector<std::vector<Vec3>> wall_f_;
@@ -600,22 +379,10 @@ class World {
   std::uint32_t wall_reach_all_ = 0;
   double wall_reach_margin_ = 0.0;
 
-  std::vector<Body> bodies_;
-  std::vector<int> body_of_;            // per particle, -1 for a free sphere
-  std::vector<int> member_ordinal_;     // per particle, its index among all sub-spheres (-1: free sphere)
-  std::vector<double> member_gamma_;    // per sub-sphere ordinal: site Gamma (NaN: the species' value)
-  std::vector<int> member_kind_;        // per sub-sphere ordinal: its template sub-sphere (shared by one shape)
-  struct ShapeKinds {
-    int body = 0;        // the first body of the shape (the template the others are checked against)
-    int first_kind = 0;  // member kinds first_kind .. first_kind + count - 1
-  };
-  std::unordered_map<int, ShapeKinds> shape_kinds_;
-  std::size_t n_member_kinds_ = 0;
-  std::size_t n_members_ = 0;
+  BodyBook book_;  // rigid bodies and which particles are their sub-spheres
 
   // Contact events and wall work (WorldOptions::contact_events; moving walls).
   std::vector<std::uint8_t> track_;           // per particle: its events are recorded
-  std::vector<std::uint8_t> pair_touch_prev_; // per listed pair: touching after the last evaluation
   std::vector<std::vector<std::uint8_t>> wall_touch_prev_;  // per wall and particle
   std::vector<ContactEvent> events_;
   std::vector<double> wall_work_;
@@ -623,22 +390,7 @@ class World {
   // and its particles with a nonzero wall power (in particle order); merged in range order.
   std::vector<ThreadScratch> scratch_;
   std::size_t scratch_used_ = 0;  // ranges of the last parallel reduce
-  // The split of the threaded step (world_threads.cpp, plan_threads), made again after each rebuild:
-  // range r holds particles [first[r], first[r+1]) and evaluates the pairs they own. A particle
-  // with a pair evaluated in another range ("late") is summed from stored wrenches after the pair
-  // loop; every other particle's sum is added in place by its own range.
-  struct ThreadPlan {
-    std::vector<std::size_t> first;  // ranges + 1 particle bounds
-    std::vector<std::uint8_t> late;  // per particle
-    std::vector<std::size_t> late_ids;    // the late particles, ascending (so by range)
-    std::vector<std::size_t> late_first;  // ranges + 1 bounds into late_ids
-    std::vector<std::uint8_t> mode;  // per pair: kSumOwner | kSumPartner | kStoreWrench
-    std::size_t n_particles = 0;
-    std::size_t n_pairs = 0;
-    bool stale = true;
-    [[nodiscard]] std::size_t ranges() const { return first.empty() ? 0 : first.size() - 1; }
-  };
-  static constexpr std::uint8_t kSumOwner = 1, kSumPartner = 2, kStoreWrench = 4;
+  // The split of the threaded step (plan_threads, world_threads.cpp), made again after each rebuild.
   void plan_threads(const StepContext& ctx);
   ThreadPlan plan_;
   bool moving_walls_ = false;

@@ -27,7 +27,7 @@ std::string body_item(std::size_t body, std::size_t sub) {
 }  // namespace
 
 int World::add_body(const BodyDef& b) {
-  const std::size_t id = bodies_.size();
+  const std::size_t id = book_.bodies.size();
   const std::string what = "add_body: body " + std::to_string(id);
   if (b.species < 0 || u(b.species) >= def_.species.size())
     throw std::invalid_argument(what + ": species index " + std::to_string(b.species) + " does not exist");
@@ -54,29 +54,30 @@ int World::add_body(const BodyDef& b) {
     throw std::invalid_argument(what + ": position and velocities must be finite");
 
   // A body of a known shape must match its template (same sub-spheres, sites, mass, inertia).
-  const auto shape_it = b.shape >= 0 ? shape_kinds_.find(b.shape) : shape_kinds_.end();
-  if (shape_it != shape_kinds_.end()) {
-    const Body& t = bodies_[u(shape_it->second.body)];
+  const auto shape_it = b.shape >= 0 ? book_.shape_kinds.find(b.shape) : book_.shape_kinds.end();
+  if (shape_it != book_.shape_kinds.end()) {
+    const Body& t = book_.bodies[u(shape_it->second.body)];
     const std::string shape_what = what + ": shape " + std::to_string(b.shape) + " (template body " +
                                    std::to_string(shape_it->second.body) + ")";
     bool same = t.species == b.species && u(t.count) == b.radii.size() && t.state.mass == b.mass &&
                 t.state.principal_inertia == b.principal_inertia;
     for (std::size_t k = 0; same && k < b.radii.size(); ++k) {
       const std::size_t p = u(t.first) + k;
-      const double g = member_gamma_[u(member_ordinal_[p])];
+      const double g = book_.site_gamma(p);
       const double gb = b.site_work_of_adhesion.empty() ? std::numeric_limits<double>::quiet_NaN()
                                                         : b.site_work_of_adhesion[k];
-      same = r_[p] == b.radii[k] && t.offsets[k] == b.offsets[k] && (g == gb || (std::isnan(g) && std::isnan(gb)));
+      same = pa_.r[p] == b.radii[k] && t.offsets[k] == b.offsets[k] && (g == gb || (std::isnan(g) && std::isnan(gb)));
     }
     if (!same)
       throw std::invalid_argument(shape_what +
                                   ": sub-spheres, site energies, species, mass or inertia differ from the template");
   }
-  const bool new_kinds = shape_it == shape_kinds_.end();
-  const std::size_t first_kind = new_kinds ? n_member_kinds_ : u(shape_it->second.first_kind);
+  const bool new_kinds = shape_it == book_.shape_kinds.end();
+  const std::size_t first_kind = new_kinds ? book_.n_member_kinds : u(shape_it->second.first_kind);
   if (new_kinds) {
-    if (b.shape >= 0) shape_kinds_.emplace(b.shape, ShapeKinds{static_cast<int>(id), static_cast<int>(first_kind)});
-    n_member_kinds_ += b.radii.size();
+    if (b.shape >= 0)
+      book_.shape_kinds.emplace(b.shape, BodyBook::ShapeKinds{static_cast<int>(id), static_cast<int>(first_kind)});
+    book_.n_member_kinds += b.radii.size();
   }
 
   Body body;
@@ -86,34 +87,21 @@ int World::add_body(const BodyDef& b) {
   // make_rigid_body validates mass, inertia and the quaternion.
   body.state = make_rigid_body(b.mass, b.principal_inertia, b.position, b.orientation,
                                b.frozen ? Vec3::Zero() : b.velocity, b.frozen ? Vec3::Zero() : b.omega);
-  body.first = static_cast<int>(x_.size());
+  body.first = static_cast<int>(pa_.size());
   body.count = static_cast<int>(b.radii.size());
 
   const std::size_t nw = def_.walls.size();
   const std::size_t ns = def_.species.size();
   for (std::size_t k = 0; k < b.radii.size(); ++k) {
     const double r = b.radii[k];
-    x_.push_back(Vec3::Zero());
-    v_.push_back(Vec3::Zero());
-    w_.push_back(Vec3::Zero());
-    f_.push_back(Vec3::Zero());
-    t_.push_back(Vec3::Zero());
-    r_.push_back(r);
-    m_.push_back(0.0);
-    inv_m_.push_back(0.0);
-    inv_i_.push_back(0.0);
-    sp_.push_back(b.species);
-    flags_.push_back(static_cast<std::uint8_t>(kMember | (b.frozen ? kFrozen : 0)));
-    x_build_.push_back(Vec3::Zero());
-    if (!f_ext_.empty()) f_ext_.push_back(Vec3::Zero());
-    body_of_.push_back(static_cast<int>(id));
-    member_ordinal_.push_back(static_cast<int>(n_members_));
-    member_gamma_.push_back(b.site_work_of_adhesion.empty() ? std::numeric_limits<double>::quiet_NaN()
-                                                            : b.site_work_of_adhesion[k]);
-    member_kind_.push_back(static_cast<int>(first_kind + k));
+    // Placed by place_members below; no particle mass or inertia (the body holds them).
+    pa_.add(Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), r, 0.0, 0.0, 0.0, b.species,
+            static_cast<std::uint8_t>(kMember | (b.frozen ? kFrozen : 0)));
+    const double site =
+        b.site_work_of_adhesion.empty() ? std::numeric_limits<double>::quiet_NaN() : b.site_work_of_adhesion[k];
+    book_.add_member(static_cast<int>(id), site, static_cast<int>(first_kind + k));
     wall_row_.push_back(static_cast<int>(ns + first_kind + k));
     track_.push_back(tracks_species(b.species) ? 1 : 0);
-    ++n_members_;
     // Wall models of this template sub-sphere: R* = its radius, m* = the body's mass, site Gamma if any.
     for (std::size_t wi = 0; new_kinds && wi < nw; ++wi) {
       const WallDef& wall = def_.walls[wi];
@@ -137,21 +125,23 @@ int World::add_body(const BodyDef& b) {
       if (moving_walls_) wall_power_[wi].push_back(0.0);
     }
   }
-  bodies_.push_back(std::move(body));
-  place_members(bodies_.back());
-  for (int p = bodies_.back().first; p < bodies_.back().first + bodies_.back().count; ++p) x_build_[u(p)] = x_[u(p)];
+  book_.bodies.push_back(std::move(body));
+  place_members(book_.bodies.back());
+  const std::size_t p_first = u(book_.bodies.back().first);
+  const std::size_t p_end = p_first + b.radii.size();
+  for (std::size_t p = p_first; p < p_end; ++p) pa_.x_build[p] = pa_.x[p];
 
   // Size levels must cover the sub-sphere radii.
   std::vector<double> radii;
   for (const Species& s : def_.species) radii.push_back(s.radius);
-  for (std::size_t p = 0; p < r_.size(); ++p) {
-    if (flags_[p] & kMember) radii.push_back(r_[p]);
+  for (std::size_t p = 0; p < pa_.r.size(); ++p) {
+    if (pa_.flags[p] & kMember) radii.push_back(pa_.r[p]);
   }
   list_.set_levels(radii, skin_);
   list_dirty_ = true;
   forces_valid_ = false;
   // The time step's speed bound sees the sub-spheres' initial velocities (v + w x r).
-  for (int p = bodies_.back().first; p < bodies_.back().first + bodies_.back().count; ++p) note_initial_velocity(v_[u(p)]);
+  for (std::size_t p = p_first; p < p_end; ++p) note_initial_velocity(pa_.v[p]);
   note_outside_change();
   return static_cast<int>(id);
 }
@@ -159,26 +149,26 @@ int World::add_body(const BodyDef& b) {
 World::PairModel World::make_pair_model(std::size_t i, std::size_t j) const {
   const std::size_t ns = def_.species.size();
   // Species-pair material (validated once in the constructor), then the sub-sphere geometry.
-  PairModel mod = models_[((u(sp_[i]) * ns + u(sp_[j])) * 2) * 2];
+  PairModel mod = models_[((u(pa_.sp[i]) * ns + u(pa_.sp[j])) * 2) * 2];
   auto effective_mass = [&](std::size_t p) {
-    if (flags_[p] & kFrozen) return std::numeric_limits<double>::infinity();
-    return (flags_[p] & kMember) ? bodies_[u(body_of_[p])].state.mass : m_[p];
+    if (pa_.flags[p] & kFrozen) return std::numeric_limits<double>::infinity();
+    return (pa_.flags[p] & kMember) ? book_.bodies[u(book_.body_of[p])].state.mass : pa_.m[p];
   };
   auto site_factor = [&](std::size_t p) {
-    if (!(flags_[p] & kMember)) return 1.0;
-    const double g = member_gamma_[u(member_ordinal_[p])];
-    return std::isnan(g) ? 1.0 : std::sqrt(g / def_.species[u(sp_[p])].work_of_adhesion);
+    if (!(pa_.flags[p] & kMember)) return 1.0;
+    const double g = book_.site_gamma(p);
+    return std::isnan(g) ? 1.0 : std::sqrt(g / def_.species[u(pa_.sp[p])].work_of_adhesion);
   };
   mod.pm.gamma *= site_factor(i) * site_factor(j);
   const double mi = effective_mass(i);
   const double mj = effective_mass(j);
   const double m_star = std::isinf(mi) ? mj : (std::isinf(mj) ? mi : mi * mj / (mi + mj));
-  const double R_star = r_[i] * r_[j] / (r_[i] + r_[j]);
+  const double R_star = pa_.r[i] * pa_.r[j] / (pa_.r[i] + pa_.r[j]);
   mod.cs = make_contact_scale(mod.pm, R_star, m_star);
   return mod;
 }
 
-Vec3 World::body_omega(int body) const { return angular_velocity(bodies_[u(body)].state); }
+Vec3 World::body_omega(int body) const { return angular_velocity(book_.bodies[u(body)].state); }
 
 void World::place_members(Body& b, Displacements* moved) {
   const Eigen::Matrix3d R = rotation_matrix(b.state);
@@ -186,15 +176,15 @@ void World::place_members(Body& b, Displacements* moved) {
   for (int k = 0; k < b.count; ++k) {
     const std::size_t p = u(b.first + k);
     const Vec3 r = R * b.offsets[u(k)];
-    x_[p] = b.state.position + r;
-    v_[p] = b.state.velocity + w.cross(r);
-    w_[p] = w;
-    if (moved) moved->add(x_[p] - x_build_[p]);
+    pa_.x[p] = b.state.position + r;
+    pa_.v[p] = b.state.velocity + w.cross(r);
+    pa_.w[p] = w;
+    if (moved) moved->add(pa_.x[p] - pa_.x_build[p]);
   }
 }
 
 void World::set_body_pose(int body, const Vec3& position, const Eigen::Quaterniond& orientation) {
-  Body& b = bodies_[u(body)];
+  Body& b = book_.bodies[u(body)];
   if (!position.allFinite() || !(orientation.norm() > 0.0))
     throw std::invalid_argument("set_body_pose: body " + std::to_string(body) + ": non-finite pose");
   // L is kept in the space frame; the angular velocity follows from the new orientation.
@@ -207,7 +197,7 @@ void World::set_body_pose(int body, const Vec3& position, const Eigen::Quaternio
 }
 
 void World::set_body_velocity(int body, const Vec3& velocity, const Vec3& omega) {
-  Body& b = bodies_[u(body)];
+  Body& b = book_.bodies[u(body)];
   if (b.frozen || b.removed) return;
   if (!velocity.allFinite() || !omega.allFinite())
     throw std::invalid_argument("set_body_velocity: body " + std::to_string(body) + ": non-finite velocity");
@@ -218,7 +208,7 @@ void World::set_body_velocity(int body, const Vec3& velocity, const Vec3& omega)
 }
 
 void World::set_body_frozen(int body, bool frozen) {
-  Body& b = bodies_[u(body)];
+  Body& b = book_.bodies[u(body)];
   if (b.removed || b.frozen == frozen) return;
   b.frozen = frozen;
   if (frozen)
@@ -227,11 +217,9 @@ void World::set_body_frozen(int body, bool frozen) {
   for (int k = 0; k < b.count; ++k) {
     const std::size_t p = u(b.first + k);
     if (frozen) {
-      flags_[p] |= kFrozen;
-      v_[p].setZero();
-      w_[p].setZero();
+      pa_.pin(p, kFrozen);  // (a sub-sphere's inverse mass and inertia are zero already)
     } else {
-      flags_[p] &= static_cast<std::uint8_t>(~kFrozen);
+      pa_.flags[p] &= static_cast<std::uint8_t>(~kFrozen);
     }
   }
   // Cached sub-sphere pair models hold m* of the old state (the cache key is the sub-sphere, not
@@ -247,12 +235,12 @@ void World::set_body_frozen(int body, bool frozen) {
 void World::stage_reduce_bodies(StepContext& ctx) {
   (void)ctx;
   const bool grav = def_.options.gravity.has_value();
-  for (Body& b : bodies_) {
+  for (Body& b : book_.bodies) {
     b.wrench = BodyWrench{};
     if (b.frozen || b.removed) continue;
     for (int k = 0; k < b.count; ++k) {
       const std::size_t p = u(b.first + k);
-      add_sub_sphere_wrench(b.wrench, b.state, x_[p], f_[p], t_[p]);
+      add_sub_sphere_wrench(b.wrench, b.state, pa_.x[p], pa_.f[p], pa_.t[p]);
     }
     if (grav) b.wrench.force += b.state.mass * *def_.options.gravity;
   }
@@ -260,7 +248,7 @@ void World::stage_reduce_bodies(StepContext& ctx) {
 
 void World::integrate_bodies_first(StepContext& ctx, Displacements& moved) {
   const double h = 0.5 * ctx.dt;
-  for (Body& b : bodies_) {
+  for (Body& b : book_.bodies) {
     if (b.frozen || b.removed) {
       // At rest where the list was built (a pose change or a freeze forces a rebuild, and a freeze
       // or an added body makes the next step start from current_velocities_as_predicted): every
@@ -278,15 +266,15 @@ void World::integrate_bodies_first(StepContext& ctx, Displacements& moved) {
     const Vec3 w = angular_velocity(pred);
     for (int k = 0; k < b.count; ++k) {
       const std::size_t p = u(b.first + k);
-      vp_[p] = pred.velocity + w.cross(R * b.offsets[u(k)]);
-      wp_[p] = w;
+      pa_.vp[p] = pred.velocity + w.cross(R * b.offsets[u(k)]);
+      pa_.wp[p] = w;
     }
   }
 }
 
 void World::integrate_bodies_second(const StepContext& ctx) {
-  for (std::size_t bi = 0; bi < bodies_.size(); ++bi) {
-    Body& b = bodies_[bi];
+  for (std::size_t bi = 0; bi < book_.bodies.size(); ++bi) {
+    Body& b = book_.bodies[bi];
     if (b.frozen || b.removed) continue;
     second_half(b.state, b.wrench.force, b.wrench.torque, ctx.dt);
     if (!b.state.velocity.allFinite() || !b.state.angular_momentum.allFinite()) {
@@ -299,25 +287,23 @@ void World::integrate_bodies_second(const StepContext& ctx) {
     const Vec3 w = angular_velocity(b.state);
     for (int k = 0; k < b.count; ++k) {
       const std::size_t p = u(b.first + k);
-      v_[p] = b.state.velocity + w.cross(R * b.offsets[u(k)]);
-      w_[p] = w;
+      pa_.v[p] = b.state.velocity + w.cross(R * b.offsets[u(k)]);
+      pa_.w[p] = w;
     }
   }
 }
 
 void World::remove_body(std::size_t body, const StepContext& ctx) {
-  Body& b = bodies_[body];
+  Body& b = book_.bodies[body];
   if (b.removed) return;
   b.removed = true;
   b.state.velocity.setZero();
   b.state.angular_momentum.setZero();
   for (int k = 0; k < b.count; ++k) {
     const std::size_t p = u(b.first + k);
-    if (flags_[p] & kRemoved) continue;
-    removed_.push_back(RemovedParticle{static_cast<int>(p), ctx.step, x_[p]});
-    flags_[p] |= kRemoved;
-    v_[p].setZero();
-    w_[p].setZero();
+    if (pa_.flags[p] & kRemoved) continue;
+    removed_.push_back(RemovedParticle{static_cast<int>(p), ctx.step, pa_.x[p]});
+    pa_.pin(p, kRemoved);  // (a sub-sphere's inverse mass and inertia are zero already)
     for (std::size_t wi = 0; wi < wall_hist_.size(); ++wi) wall_hist_[wi][p] = ContactHistory{};
   }
 }

@@ -67,8 +67,8 @@ std::vector<std::uint8_t> World::save_state() const {
   ByteWriter w;
   w.put(kMagic);
   w.put(kVersion);
-  w.put(static_cast<std::uint64_t>(x_.size()));
-  w.put(static_cast<std::uint64_t>(bodies_.size()));
+  w.put(static_cast<std::uint64_t>(pa_.size()));
+  w.put(static_cast<std::uint64_t>(book_.bodies.size()));
   w.put(static_cast<std::uint64_t>(def_.walls.size()));
   w.put(time_);
   w.put(step_);
@@ -76,11 +76,11 @@ std::vector<std::uint8_t> World::save_state() const {
   w.put(static_cast<std::uint8_t>(list_dirty_ ? 1 : 0));
   w.put(max_overlap_peak_);
   w.put(max_overlap_step_);
-  for (const auto* v : {&x_, &v_, &w_, &f_, &t_, &x_build_}) put_vec3s(w, *v);
-  w.put(flags_);
-  w.put(inv_m_);
-  w.put(inv_i_);
-  for (const Body& b : bodies_) {
+  for (const auto* v : {&pa_.x, &pa_.v, &pa_.w, &pa_.f, &pa_.t, &pa_.x_build}) put_vec3s(w, *v);
+  w.put(pa_.flags);
+  w.put(pa_.inv_m);
+  w.put(pa_.inv_i);
+  for (const Body& b : book_.bodies) {
     w.put(b.state.position);
     w.put(b.state.velocity);
     w.put(b.state.orientation);
@@ -96,8 +96,8 @@ std::vector<std::uint8_t> World::save_state() const {
   w.put(list_.shell_i);
   w.put(list_.shell_j);
   w.put(list_.shell_gap);
-  put_vec3s(w, pair_f_);
-  w.put(pair_delta_);
+  put_vec3s(w, pairs_.f);
+  w.put(pairs_.delta);
   for (const auto& h : wall_hist_) put_history(w, h);
   for (const auto& f : wall_f_) put_vec3s(w, f);
   for (const auto& d : wall_delta_) w.put(d);
@@ -128,10 +128,10 @@ void World::load_state(std::span<const std::uint8_t> bytes) {
   const auto n = r.get<std::uint64_t>();
   const auto nb = r.get<std::uint64_t>();
   const auto nw = r.get<std::uint64_t>();
-  if (n != x_.size() || nb != bodies_.size() || nw != def_.walls.size()) {
+  if (n != pa_.size() || nb != book_.bodies.size() || nw != def_.walls.size()) {
     std::ostringstream os;
     os << "checkpoint: it holds " << n << " particles, " << nb << " bodies and " << nw << " walls; this world has "
-       << x_.size() << ", " << bodies_.size() << " and " << def_.walls.size() << " (a different definition)";
+       << pa_.size() << ", " << book_.bodies.size() << " and " << def_.walls.size() << " (a different definition)";
     throw std::invalid_argument(os.str());
   }
   r.get(time_);
@@ -144,13 +144,13 @@ void World::load_state(std::span<const std::uint8_t> bytes) {
   r.get(max_overlap_step_);
   const char* names[] = {"positions", "velocities", "spins", "forces", "torques", "build positions"};
   int k = 0;
-  for (auto* v : {&x_, &v_, &w_, &f_, &t_, &x_build_}) get_vec3s(r, *v, n, names[k++]);
-  r.get(flags_);
-  r.get(inv_m_);
-  r.get(inv_i_);
-  if (flags_.size() != n || inv_m_.size() != n || inv_i_.size() != n)
+  for (auto* v : {&pa_.x, &pa_.v, &pa_.w, &pa_.f, &pa_.t, &pa_.x_build}) get_vec3s(r, *v, n, names[k++]);
+  r.get(pa_.flags);
+  r.get(pa_.inv_m);
+  r.get(pa_.inv_i);
+  if (pa_.flags.size() != n || pa_.inv_m.size() != n || pa_.inv_i.size() != n)
     throw std::invalid_argument("checkpoint: wrong number of particle flags or masses");
-  for (Body& b : bodies_) {
+  for (Body& b : book_.bodies) {
     r.get(b.state.position);
     r.get(b.state.velocity);
     r.get(b.state.orientation);
@@ -171,8 +171,8 @@ void World::load_state(std::span<const std::uint8_t> bytes) {
   const std::size_t np = list_.partner.size();
   if (list_.owner.size() != np || list_.history.size() != np || list_.offsets.size() != n + 1)
     throw std::invalid_argument("checkpoint: inconsistent neighbour list");
-  get_vec3s(r, pair_f_, np, "pair forces");
-  r.get(pair_delta_);
+  get_vec3s(r, pairs_.f, np, "pair forces");
+  r.get(pairs_.delta);
   for (auto& h : wall_hist_) h = get_history(r);
   for (auto& f : wall_f_) get_vec3s(r, f, n, "wall forces");
   for (auto& d : wall_delta_) r.get(d);
@@ -196,20 +196,16 @@ void World::load_state(std::span<const std::uint8_t> bytes) {
   if (!r.done()) throw std::invalid_argument("checkpoint: trailing bytes after the world state");
   // Derived per-pair data of the restored list, as rebuild() makes it.
   assign_pair_models();  // and the law the pair loop runs (a restored world has not been rebuilt)
-  pair_state_.clear();  // the pair loop's state between its stages: not evaluated since the restore
+  pairs_.state.clear();  // the pair loop's state between its stages: not evaluated since the restore
   if (uses_parallel_path()) {
-    list_.build_incidence(x_.size());
-    pair_ti_.assign(np, Vec3::Zero());
-    pair_tj_.assign(np, Vec3::Zero());
+    list_.build_incidence(pa_.size());
+    pairs_.zero_torques(np);
   }
   plan_.stale = true;
-  if (def_.options.contact_events) {
-    pair_touch_prev_.resize(np);
-    for (std::size_t q = 0; q < np; ++q) pair_touch_prev_[q] = list_.history[q].touching ? 1 : 0;
-  }
+  if (def_.options.contact_events) pairs_.take_touching(list_.history);
   for (std::size_t wi = 0; wi < def_.walls.size(); ++wi) wall_now_[wi] = wall_state(def_.walls[wi], time_);
   // The walls' reach from the positions the displacements are measured from and the walls of now.
-  if (!def_.walls.empty()) make_wall_reach(x_build_);
+  if (!def_.walls.empty()) make_wall_reach(pa_.x_build);
 }
 
 }  // namespace admix::dem

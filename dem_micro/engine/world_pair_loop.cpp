@@ -32,8 +32,7 @@ struct Motion {
   Real3 wp;
 };
 
-// Pair states after the first stage of the pair loop (pair_state_).
-enum : std::uint8_t { kApart = 0, kInactive = 1, kActive = 2 };
+using enum PairScratch::State;  // kApart, kInactive, kActive: pairs_.state after the first stage
 
 // Second stage of an active pair: the rest of the law and the pair's wrench.
 template <class Law>
@@ -78,11 +77,11 @@ void World::throw_pair_error(std::size_t k, const StepContext& ctx) const {
   const int i = list_.owner[k];
   const int j = list_.partner[k];
   const double R_star = model_of_pair(k).cs.R_star;
-  const double delta = pair_delta_[k];
+  const double delta = pairs_.delta[k];
   std::ostringstream os;
   os.precision(9);
   os << "step " << ctx.step << ": contact " << k << " between particles " << i << " and " << j;
-  if (std::isfinite(delta) && std::isfinite(pair_f_[k].sum())) {
+  if (std::isfinite(delta) && std::isfinite(pairs_.f[k].sum())) {
     os << ": runaway overlap delta = " << delta << " m > " << def_.options.max_overlap_fraction << " R* = "
        << def_.options.max_overlap_fraction * R_star << " m (time step too large or impact too fast)";
     throw SimulationError(SimulationError::Kind::RunawayOverlap, ctx.step, i, j, static_cast<int>(k), os.str());
@@ -137,18 +136,6 @@ template <class Law, class Reduction>
 }
 #endif
 
-void World::size_pair_scratch() {
-  const std::size_t np = list_.size();
-  if (pair_state_.size() != np) {
-    // After a rebuild or restart: each pair counts as active until its first evaluation, which
-    // clears the stored wrench of every pair that is not (pair_forces_body).
-    pair_state_.assign(np, kActive);
-    pair_n_.resize(np);
-    pair_fne_.resize(np);
-    pair_delta_.resize(np);
-  }
-}
-
 // The pair loop compiled for the one law of the listed pairs, or for AnyLaw where they mix, and
 // for AVX2 where the processor has it: the whole list (serial) or range r of plan_ (threaded).
 template <class Reduction>
@@ -163,15 +150,15 @@ void World::dispatch_pair_loop(StepContext& ctx, std::size_t range) {
 #endif
     pair_forces<Law, Reduction>(ctx, range);
   };
-  if (pair_laws_mixed_) {
+  if (pairs_.laws_mixed) {
     run(AnyLaw{});
   } else {
-    with_law(pair_law_, run);
+    with_law(pairs_.law, run);
   }
 }
 
 void World::stage_contact_forces(StepContext& ctx) {
-  size_pair_scratch();
+  pairs_.size_for_loop(list_.size());
   dispatch_pair_loop<SerialSum>(ctx, 0);
 }
 
@@ -180,7 +167,7 @@ void World::pair_range(StepContext& ctx, std::size_t range) { dispatch_pair_loop
 template <class Law, class Reduction>
 [[gnu::always_inline]] inline void World::pair_forces_body(StepContext& ctx, [[maybe_unused]] std::size_t range) {
   const std::size_t np = list_.size();
-  const std::size_t n = x_.size();
+  const std::size_t n = pa_.size();
   const double dt = ctx.dt;
   const double frac = def_.options.max_overlap_fraction;
   // The pairs go in chunks of kChunk in ascending order, each chunk through both stages: stage 1
@@ -192,13 +179,13 @@ template <class Law, class Reduction>
   // consecutive pairs of the stage's list share a pair model.
   constexpr std::size_t kChunk = 256;
   // The wrench of a pair that is not active is zero: it is cleared when the pair leaves the active
-  // state (pair_state_ starts as active after a rebuild or restart, so every pair not active at
+  // state (pairs_.state starts as active after a rebuild or restart, so every pair not active at
   // its first evaluation is cleared once), so the pairs that stay apart cost no store.
   auto clear = [&](std::size_t k) __attribute__((always_inline)) {
-    pair_f_[k].setZero();
+    pairs_.f[k].setZero();
     if constexpr (Reduction::threaded) {
-      pair_ti_[k].setZero();
-      pair_tj_[k].setZero();
+      pairs_.ti[k].setZero();
+      pairs_.tj[k].setZero();
     }
   };
   // Stage 1 of one pair after its law: its state, and the active list of the chunk. An inactive
@@ -206,12 +193,12 @@ template <class Law, class Reduction>
   auto settle = [&](std::size_t k, bool act, double delta, std::uint32_t* active, std::size_t& na,
                     std::size_t& bad) __attribute__((always_inline)) {
     if (act) {
-      pair_state_[k] = kActive;
+      pairs_.state[k] = kActive;
       active[na++] = static_cast<std::uint32_t>(k);
       return;
     }
-    if (pair_state_[k] == kActive) clear(k);
-    pair_state_[k] = kInactive;
+    if (pairs_.state[k] == kActive) clear(k);
+    pairs_.state[k] = kInactive;
     if (std::isnan(delta)) bad = std::min(bad, k);
   };
   // Stage 1 of pairs [kb, ke); returns the number of active pairs written to `active`.
@@ -222,15 +209,15 @@ template <class Law, class Reduction>
     for (std::size_t k = kb; k < ke; ++k) {
       const std::size_t i = u(list_.owner[k]);
       const std::size_t j = u(list_.partner[k]);
-      const Real3 d = real3(x_[j]) - real3(x_[i]);
-      const double rs = r_[i] + r_[j];
+      const Real3 d = real3(pa_.x[j]) - real3(pa_.x[i]);
+      const double rs = pa_.r[i] + pa_.r[j];
       // Apart and not attached: history untouched. NaN fails the test and is evaluated.
       if (dot(d, d) >= rs * rs && !list_.history[k].touching) {
-        if (pair_state_[k] == kActive) clear(k);
-        pair_state_[k] = kApart;
+        if (pairs_.state[k] == kActive) clear(k);
+        pairs_.state[k] = kApart;
         continue;
       }
-      pair_n_[k] = to_vec3(d);  // the separation, until the normal replaces it
+      pairs_.n[k] = to_vec3(d);  // the separation, until the normal replaces it
       near[nn++] = static_cast<std::uint32_t>(k);
     }
     std::size_t na = 0;
@@ -239,34 +226,34 @@ template <class Law, class Reduction>
       const std::size_t k0 = near[q];
       const std::size_t i0 = u(list_.owner[k0]);
       const std::size_t j0 = u(list_.partner[k0]);
-      const PairModel& mod = models_[u(pair_model_[k0])];
-      if (q + 1 < nn && pair_model_[near[q + 1]] == pair_model_[k0]) {
+      const PairModel& mod = models_[u(pairs_.model[k0])];
+      if (q + 1 < nn && pairs_.model[near[q + 1]] == pairs_.model[k0]) {
         const std::size_t k1 = near[q + 1];
         const std::size_t i1 = u(list_.owner[k1]);
         const std::size_t j1 = u(list_.partner[k1]);
-        const Real3x2 d = real3x2(pair_n_[k0], pair_n_[k1]);
+        const Real3x2 d = real3x2(pairs_.n[k0], pairs_.n[k1]);
         const Lanes2 dist = lanes::sqrt(dot(d, d));
         const Lanes2 inv = 1.0 / dist;
-        const Lanes2 delta = (Lanes2{r_[i0], r_[i1]} + Lanes2{r_[j0], r_[j1]}) - dist;
-        store_lanes(inv * d, pair_n_[k0], pair_n_[k1]);
+        const Lanes2 delta = (Lanes2{pa_.r[i0], pa_.r[i1]} + Lanes2{pa_.r[j0], pa_.r[j1]}) - dist;
+        store_lanes(inv * d, pairs_.n[k0], pairs_.n[k1]);
         Lanes2 F_ne{};
         const Mask2 act = contact_normal_x2<Law>(mod.pm, mod.cs, delta, list_.history[k0], list_.history[k1], F_ne);
-        pair_delta_[k0] = delta[0];
-        pair_delta_[k1] = delta[1];
-        pair_fne_[k0] = F_ne[0];
-        pair_fne_[k1] = F_ne[1];
+        pairs_.delta[k0] = delta[0];
+        pairs_.delta[k1] = delta[1];
+        pairs_.fne[k0] = F_ne[0];
+        pairs_.fne[k1] = F_ne[1];
         settle(k0, act[0] != 0, delta[0], active, na, bad);
         settle(k1, act[1] != 0, delta[1], active, na, bad);
         q += 2;
         continue;
       }
-      const Real3 d = real3(pair_n_[k0]);
+      const Real3 d = real3(pairs_.n[k0]);
       const double dist = std::sqrt(dot(d, d));
       const double inv = 1.0 / dist;
-      const double delta = (r_[i0] + r_[j0]) - dist;
-      pair_n_[k0] = Vec3(d.x * inv, d.y * inv, d.z * inv);
-      pair_delta_[k0] = delta;
-      const bool act = contact_normal<Law>(mod.pm, mod.cs, delta, list_.history[k0], pair_fne_[k0]);
+      const double delta = (pa_.r[i0] + pa_.r[j0]) - dist;
+      pairs_.n[k0] = Vec3(d.x * inv, d.y * inv, d.z * inv);
+      pairs_.delta[k0] = delta;
+      const bool act = contact_normal<Law>(mod.pm, mod.cs, delta, list_.history[k0], pairs_.fne[k0]);
       settle(k0, act, delta, active, na, bad);
       ++q;
     }
@@ -279,43 +266,44 @@ template <class Law, class Reduction>
   // that starts at +0 is not changed by adding +-0).
   auto commit = [&](std::size_t k, const PairWrench& pw, double& max_delta, std::size_t& bad)
                     __attribute__((always_inline)) {
-    pair_f_[k] = to_vec3(pw.f);
-    if (!(pw.delta <= frac * models_[u(pair_model_[k])].cs.R_star) || !wrench_finite(pw)) bad = std::min(bad, k);
+    pairs_.f[k] = to_vec3(pw.f);
+    if (!(pw.delta <= frac * models_[u(pairs_.model[k])].cs.R_star) || !wrench_finite(pw)) bad = std::min(bad, k);
     if (pw.delta > max_delta) max_delta = pw.delta;
     if constexpr (Reduction::threaded) {
       // In place for the ends whose particle belongs to this range alone (plan_threads).
       const std::uint8_t mode = plan_.mode[k];
-      if (mode & kStoreWrench) {
-        pair_ti_[k] = to_vec3(pw.ti);
-        pair_tj_[k] = to_vec3(pw.tj);
+      if (mode & ThreadPlan::kStoreWrench) {
+        pairs_.ti[k] = to_vec3(pw.ti);
+        pairs_.tj[k] = to_vec3(pw.tj);
       }
-      if (mode & kSumOwner) {
+      if (mode & ThreadPlan::kSumOwner) {
         const std::size_t i = u(list_.owner[k]);
-        add_to(f_[i], pw.f);
-        add_to(t_[i], pw.ti);
+        add_to(pa_.f[i], pw.f);
+        add_to(pa_.t[i], pw.ti);
       }
-      if (mode & kSumPartner) {
+      if (mode & ThreadPlan::kSumPartner) {
         const std::size_t j = u(list_.partner[k]);
-        sub_from(f_[j], pw.f);
-        add_to(t_[j], pw.tj);
+        sub_from(pa_.f[j], pw.f);
+        add_to(pa_.t[j], pw.tj);
       }
     } else {
       const std::size_t i = u(list_.owner[k]);
       const std::size_t j = u(list_.partner[k]);
-      add_to(f_[i], pw.f);
-      add_to(t_[i], pw.ti);
-      sub_from(f_[j], pw.f);
-      add_to(t_[j], pw.tj);
+      add_to(pa_.f[i], pw.f);
+      add_to(pa_.t[i], pw.ti);
+      sub_from(pa_.f[j], pw.f);
+      add_to(pa_.t[j], pw.tj);
     }
   };
   auto one = [&](std::size_t k) __attribute__((always_inline)) {
     PairWrench pw;
-    pw.delta = pair_delta_[k];
+    pw.delta = pairs_.delta[k];
     const std::size_t i = u(list_.owner[k]);
     const std::size_t j = u(list_.partner[k]);
-    const PairModel& mod = models_[u(pair_model_[k])];
-    pair_finish<Law>(real3(pair_n_[k]), pw.delta, pair_fne_[k], motion_of(v_[i], w_[i], vp_[i], wp_[i]),
-                     motion_of(v_[j], w_[j], vp_[j], wp_[j]), r_[i], r_[j], mod.pm, mod.cs, dt, list_.history[k], pw);
+    const PairModel& mod = models_[u(pairs_.model[k])];
+    pair_finish<Law>(real3(pairs_.n[k]), pw.delta, pairs_.fne[k], motion_of(pa_.v[i], pa_.w[i], pa_.vp[i], pa_.wp[i]),
+                     motion_of(pa_.v[j], pa_.w[j], pa_.vp[j], pa_.wp[j]), pa_.r[i], pa_.r[j], mod.pm, mod.cs, dt,
+                     list_.history[k], pw);
     return pw;
   };
   // Two active pairs k0, k1 of one pair model, one per lane.
@@ -324,24 +312,24 @@ template <class Law, class Reduction>
     const std::size_t i1 = u(list_.owner[k1]);
     const std::size_t j0 = u(list_.partner[k0]);
     const std::size_t j1 = u(list_.partner[k1]);
-    const PairModel& mod = models_[u(pair_model_[k0])];
+    const PairModel& mod = models_[u(pairs_.model[k0])];
     ContactHistory& h0 = list_.history[k0];
     ContactHistory& h1 = list_.history[k1];
-    const Lanes2 delta{pair_delta_[k0], pair_delta_[k1]};
-    const Lanes2 li = Lanes2{r_[i0], r_[i1]} - 0.5 * delta;
-    const Lanes2 lj = Lanes2{r_[j0], r_[j1]} - 0.5 * delta;
+    const Lanes2 delta{pairs_.delta[k0], pairs_.delta[k1]};
+    const Lanes2 li = Lanes2{pa_.r[i0], pa_.r[i1]} - 0.5 * delta;
+    const Lanes2 lj = Lanes2{pa_.r[j0], pa_.r[j1]} - 0.5 * delta;
     // v_rel = (v_j + w_j x r_j) - (v_i + w_i x r_i) with r_i = l_i n, r_j = -l_j n.
-    const PairMotionx2 kin{.dv = real3x2(v_[j0], v_[j1]) - real3x2(v_[i0], v_[i1]),
-                           .wsum = lj * real3x2(w_[j0], w_[j1]) + li * real3x2(w_[i0], w_[i1]),
+    const PairMotionx2 kin{.dv = real3x2(pa_.v[j0], pa_.v[j1]) - real3x2(pa_.v[i0], pa_.v[i1]),
+                           .wsum = lj * real3x2(pa_.w[j0], pa_.w[j1]) + li * real3x2(pa_.w[i0], pa_.w[i1]),
                            .w_rel = {}};
-    const Real3x2 wp_i = real3x2(wp_[i0], wp_[i1]);
-    const Real3x2 wp_j = real3x2(wp_[j0], wp_[j1]);
-    const PairMotionx2 damp{.dv = real3x2(vp_[j0], vp_[j1]) - real3x2(vp_[i0], vp_[i1]),
+    const Real3x2 wp_i = real3x2(pa_.wp[i0], pa_.wp[i1]);
+    const Real3x2 wp_j = real3x2(pa_.wp[j0], pa_.wp[j1]);
+    const PairMotionx2 damp{.dv = real3x2(pa_.vp[j0], pa_.vp[j1]) - real3x2(pa_.vp[i0], pa_.vp[i1]),
                             .wsum = lj * wp_j + li * wp_i,
                             .w_rel = wp_i - wp_j};
-    const Real3x2 nv = real3x2(pair_n_[k0], pair_n_[k1]);
+    const Real3x2 nv = real3x2(pairs_.n[k0], pairs_.n[k1]);
     const PairForcesx2 law = contact_finish_x2<Law>(
-        mod.pm, mod.cs, nv, Lanes2{pair_fne_[k0], pair_fne_[k1]}, Lanes2{h0.a, h1.a}, Lanes2{h0.s, h1.s},
+        mod.pm, mod.cs, nv, Lanes2{pairs_.fne[k0], pairs_.fne[k1]}, Lanes2{h0.a, h1.a}, Lanes2{h0.s, h1.s},
         real3x2(h0.xi, h1.xi), kin, damp, dt);
     store_lanes(law.xi, h0.xi, h1.xi);
     const Real3x2 nxf = cross(nv, law.force_on_i);
@@ -356,7 +344,7 @@ template <class Law, class Reduction>
     std::size_t q = 0;
     while (q < na) {
       const std::size_t k0 = active[q];
-      if (q + 1 < na && pair_model_[active[q + 1]] == pair_model_[k0]) {
+      if (q + 1 < na && pairs_.model[active[q + 1]] == pairs_.model[k0]) {
         const std::size_t k1 = active[q + 1];
         PairWrench p0;
         PairWrench p1;
@@ -381,8 +369,8 @@ template <class Law, class Reduction>
   if constexpr (!Reduction::threaded) {
     double max_delta = 0.0;
     for (std::size_t p = 0; p < n; ++p) {
-      f_[p].setZero();
-      t_[p].setZero();
+      pa_.f[p].setZero();
+      pa_.t[p].setZero();
     }
     // The first bad pair is reported at the end of its chunk (the lowest bad pair of the list).
     for (std::size_t kb = 0; kb < np; kb += kChunk) {
@@ -402,8 +390,8 @@ template <class Law, class Reduction>
     const std::size_t hi = plan_.first[range + 1];
     ThreadScratch& s = scratch_[range];
     for (std::size_t p = lo; p < hi; ++p) {
-      f_[p].setZero();
-      t_[p].setZero();
+      pa_.f[p].setZero();
+      pa_.t[p].setZero();
     }
     std::vector<ContactEvent>& ev = s.pair_events;
     ev.clear();

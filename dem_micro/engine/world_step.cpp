@@ -5,7 +5,7 @@
 // for omega with I = 2/5 m R^2. The forces at t+dt need v(t+dt), which is not known yet: the
 // tangential spring advances with the drift's own velocity v(t+dt/2) (xi += v_t dt is then the
 // tangential displacement of the step), while the dashpots and the rolling direction see the
-// prediction v(t+dt/2) + dt/2 F(t)/m, written by the first half kick (vp_, wp_). Seeing
+// prediction v(t+dt/2) + dt/2 F(t)/m, written by the first half kick (pa_.vp, pa_.wp). Seeing
 // v(t+dt/2) instead made the dashpot act half a step late, which at 0.2 dt_R took 5-11 % off
 // e = 0.1 (BENCHMARKS.md, time step section). Sub-spheres of bodies see their body's predicted
 // motion (v + dt/2 F/M, L + dt/2 tau). A velocity set from outside between two steps (a driver
@@ -39,43 +39,36 @@ StepContext World::make_context() const {
 // pairs, else for AnyLaw.
 void World::assign_pair_models() {
   const std::size_t np = list_.size();
-  pair_model_.resize(np);
+  pairs_.model.resize(np);
   for (std::size_t k = 0; k < np; ++k) {
-    pair_model_[k] = static_cast<int>(model_index(u(list_.owner[k]), u(list_.partner[k])));
+    pairs_.model[k] = static_cast<int>(model_index(u(list_.owner[k]), u(list_.partner[k])));
   }
-  pair_laws_mixed_ = false;
-  pair_law_ = np > 0 ? models_[u(pair_model_[0])].cs.law.kind : ContactLawKind::Jkr;
-  for (std::size_t k = 1; k < np && !pair_laws_mixed_; ++k)
-    pair_laws_mixed_ = models_[u(pair_model_[k])].cs.law.kind != pair_law_;
+  pairs_.laws_mixed = false;
+  pairs_.law = np > 0 ? models_[u(pairs_.model[0])].cs.law.kind : ContactLawKind::Jkr;
+  for (std::size_t k = 1; k < np && !pairs_.laws_mixed; ++k)
+    pairs_.laws_mixed = models_[u(pairs_.model[k])].cs.law.kind != pairs_.law;
 }
 
 void World::rebuild(StepContext& ctx) {
-  list_.build(NeighborInput{x_, r_, flags_, skin_, bodies_.empty() ? std::span<const int>{} : std::span<const int>(body_of_),
-                            shell_});
-  if (ctx.parallel) list_.build_incidence(x_.size());
-  x_build_ = x_;
+  const auto body_of = book_.bodies.empty() ? std::span<const int>{} : std::span<const int>(book_.body_of);
+  list_.build(NeighborInput{pa_.x, pa_.r, pa_.flags, skin_, body_of, shell_});
+  if (ctx.parallel) list_.build_incidence(pa_.size());
+  pa_.x_build = pa_.x;
   const std::size_t np = list_.size();
   assign_pair_models();
-  pair_f_.assign(np, Vec3::Zero());
-  pair_delta_.assign(np, 0.0);
-  pair_state_.clear();  // the pairs of the new list have not been evaluated
-  if (def_.options.contact_events) {
-    // The touching state each listed pair carries into the next evaluation (history is carried).
-    pair_touch_prev_.resize(np);
-    for (std::size_t k = 0; k < np; ++k) pair_touch_prev_[k] = list_.history[k].touching ? 1 : 0;
-  }
-  if (ctx.parallel) {
-    pair_ti_.assign(np, Vec3::Zero());
-    pair_tj_.assign(np, Vec3::Zero());
-  }
-  if (!def_.walls.empty()) make_wall_reach(x_build_);
+  pairs_.f.assign(np, Vec3::Zero());
+  pairs_.delta.assign(np, 0.0);
+  pairs_.state.clear();  // the pairs of the new list have not been evaluated
+  if (def_.options.contact_events) pairs_.take_touching(list_.history);
+  if (ctx.parallel) pairs_.zero_torques(np);
+  if (!def_.walls.empty()) make_wall_reach(pa_.x_build);
   list_dirty_ = false;
   ++stats_.rebuilds;
 }
 
 void World::stage_detect(StepContext& ctx) {
   const double half_skin2 = 0.25 * skin_ * skin_;
-  const std::size_t n = x_.size();
+  const std::size_t n = pa_.size();
   // The drift of stage_integrate_first measured the displacements since the last rebuild.
   // The list stays valid while no pair's separation has changed by the skin. With d_k the
   // displacements since the build and any common vector c, |d_j - d_i| <= 2 max_k |d_k - c|; c = 0
@@ -86,7 +79,7 @@ void World::stage_detect(StepContext& ctx) {
   if (need && !list_dirty_ && shell_ > 0.0) need = !list_still_valid(ctx);
   if (!std::isfinite(ctx.displacement2_sum) || need) {
     for (std::size_t p = 0; p < n; ++p) {
-      if (x_[p].allFinite()) continue;
+      if (pa_.x[p].allFinite()) continue;
       std::ostringstream os;
       os << "step " << ctx.step << ": particle " << p << " has a non-finite position or velocity";
       throw SimulationError(SimulationError::Kind::NonFinite, ctx.step, static_cast<int>(p), -1, -1, os.str());
@@ -95,27 +88,23 @@ void World::stage_detect(StepContext& ctx) {
   if (def_.options.domain) {
     const Domain& dom = *def_.options.domain;
     for (std::size_t p = 0; p < n; ++p) {
-      if (flags_[p] & kRemoved) continue;
-      if ((x_[p].array() >= dom.lo.array()).all() && (x_[p].array() <= dom.hi.array()).all()) continue;
+      if (pa_.flags[p] & kRemoved) continue;
+      if ((pa_.x[p].array() >= dom.lo.array()).all() && (pa_.x[p].array() <= dom.hi.array()).all()) continue;
       if (dom.policy == Domain::Policy::Throw) {
         std::ostringstream os;
         os.precision(9);
         os << "step " << ctx.step << ": particle " << p;
-        if (flags_[p] & kMember) os << " (a sub-sphere of body " << body_of_[p] << ")";
-        os << " left the domain at (" << x_[p].x() << ", " << x_[p].y() << ", " << x_[p].z() << ") m";
+        if (pa_.flags[p] & kMember) os << " (a sub-sphere of body " << book_.body_of[p] << ")";
+        os << " left the domain at (" << pa_.x[p].x() << ", " << pa_.x[p].y() << ", " << pa_.x[p].z() << ") m";
         throw SimulationError(SimulationError::Kind::LeftDomain, ctx.step, static_cast<int>(p), -1, -1, os.str());
       }
-      if (flags_[p] & kMember) {  // a body leaves as a whole
-        remove_body(u(body_of_[p]), ctx);
+      if (pa_.flags[p] & kMember) {  // a body leaves as a whole
+        remove_body(u(book_.body_of[p]), ctx);
         need = true;
         continue;
       }
-      removed_.push_back(RemovedParticle{static_cast<int>(p), ctx.step, x_[p]});
-      flags_[p] |= kRemoved;
-      v_[p].setZero();
-      w_[p].setZero();
-      inv_m_[p] = 0.0;
-      inv_i_[p] = 0.0;
+      removed_.push_back(RemovedParticle{static_cast<int>(p), ctx.step, pa_.x[p]});
+      pa_.pin(p, kRemoved);
       for (std::size_t wi = 0; wi < wall_hist_.size(); ++wi) wall_hist_[wi][p] = ContactHistory{};
       need = true;
     }
@@ -140,7 +129,7 @@ bool World::list_still_valid(const StepContext& ctx) const {
   auto holds = [&](std::size_t s) {
     const auto i = u(list_.shell_i[s]);
     const auto j = u(list_.shell_j[s]);
-    const Vec3 dd = (x_[i] - x_build_[i]) - (x_[j] - x_build_[j]);
+    const Vec3 dd = (pa_.x[i] - pa_.x_build[i]) - (pa_.x[j] - pa_.x_build[j]);
     const double g = list_.shell_gap[s];
     return dd.squaredNorm() < g * g;
   };
@@ -180,7 +169,6 @@ struct KickArrays {
 namespace {
 
 // The first half kick and the drift of particle p (sub-spheres move with their bodies).
-template <class Displacements>
 [[gnu::always_inline]] inline void kick_drift_of(const KickArrays& a, std::size_t p, double h, double dt,
                                                  Displacements& moved) {
   constexpr auto kSet = static_cast<std::uint8_t>(kVelocitySet | kSpinSet);
@@ -203,7 +191,6 @@ template <class Displacements>
 
 // The second half kick of a step, then kick_drift_of for the next; returns the sum of the new
 // v and w components (non-finite exactly when one of them is).
-template <class Displacements>
 [[gnu::always_inline]] inline double kick_kick_drift_of(const KickArrays& a, std::size_t p, double h, double dt,
                                                         Displacements& moved) {
   a.v[p] += (h * a.inv_m[p]) * a.f[p];
@@ -216,8 +203,9 @@ template <class Displacements>
 }  // namespace
 
 KickArrays World::kick_arrays() {
-  return KickArrays{x_.data(),       v_.data(),     w_.data(),     vp_.data(), wp_.data(), f_.data(), t_.data(),
-                    x_build_.data(), inv_m_.data(), inv_i_.data(), flags_.data()};
+  return KickArrays{pa_.x.data(),       pa_.v.data(),     pa_.w.data(),     pa_.vp.data(),
+                    pa_.wp.data(),      pa_.f.data(),     pa_.t.data(),     pa_.x_build.data(),
+                    pa_.inv_m.data(),   pa_.inv_i.data(), pa_.flags.data()};
 }
 
 [[gnu::always_inline]] inline void World::kick_drift(std::size_t p, double h, double dt, Displacements& moved) {
@@ -225,9 +213,9 @@ KickArrays World::kick_arrays() {
 }
 
 void World::size_predicted() {
-  if (vp_.size() != x_.size()) {
-    vp_.resize(x_.size());
-    wp_.resize(x_.size());
+  if (pa_.vp.size() != pa_.size()) {
+    pa_.vp.resize(pa_.size());
+    pa_.wp.resize(pa_.size());
   }
 }
 
@@ -240,7 +228,7 @@ void World::set_displacements(StepContext& ctx, const Displacements& moved) {
 void World::stage_integrate_first(StepContext& ctx) {
   const double h = 0.5 * ctx.dt;
   const double dt = ctx.dt;
-  const std::size_t n = x_.size();
+  const std::size_t n = pa_.size();
   size_predicted();
   Displacements moved;
   if (ctx.parallel) {
@@ -251,7 +239,7 @@ void World::stage_integrate_first(StepContext& ctx) {
   } else {
     for (std::size_t p = 0; p < n; ++p) kick_drift(p, h, dt, moved);
   }
-  if (!bodies_.empty()) integrate_bodies_first(ctx, moved);
+  if (!book_.bodies.empty()) integrate_bodies_first(ctx, moved);
   set_displacements(ctx, moved);
 }
 
@@ -261,7 +249,7 @@ void World::stage_integrate_first(StepContext& ctx) {
 void World::stage_kick_kick_drift(const StepContext& ctx, StepContext& next) {
   const double h = 0.5 * ctx.dt;
   const double dt = next.dt;
-  const std::size_t n = x_.size();
+  const std::size_t n = pa_.size();
   size_predicted();
   double sum = 0.0;
   Displacements moved;
@@ -319,14 +307,14 @@ double World::kick_particles(const std::size_t* ids, std::size_t lo, std::size_t
 
 void World::stage_integrate_second(const StepContext& ctx) {
   const double h = 0.5 * ctx.dt;
-  const std::size_t n = x_.size();
+  const std::size_t n = pa_.size();
   // A running sum of the new velocities is non-finite exactly when one of them is: one add per
   // component instead of a test per particle; the offender is searched for only then.
   double sum = 0.0;
   auto body = [&](std::size_t p) {
-    v_[p] += (h * inv_m_[p]) * f_[p];
-    w_[p] += (h * inv_i_[p]) * t_[p];
-    return v_[p].sum() + w_[p].sum();
+    pa_.v[p] += (h * pa_.inv_m[p]) * pa_.f[p];
+    pa_.w[p] += (h * pa_.inv_i[p]) * pa_.t[p];
+    return pa_.v[p].sum() + pa_.w[p].sum();
   };
   if (ctx.parallel) {
 #pragma omp parallel for schedule(static) num_threads(ctx.threads) reduction(+ : sum)
@@ -335,12 +323,12 @@ void World::stage_integrate_second(const StepContext& ctx) {
     for (std::size_t p = 0; p < n; ++p) sum += body(p);
   }
   if (!std::isfinite(sum)) throw_velocity_error(ctx);
-  if (!bodies_.empty()) integrate_bodies_second(ctx);
+  if (!book_.bodies.empty()) integrate_bodies_second(ctx);
 }
 
 void World::throw_velocity_error(const StepContext& ctx) const {
-  for (std::size_t p = 0; p < x_.size(); ++p) {
-    if (v_[p].allFinite() && w_[p].allFinite()) continue;
+  for (std::size_t p = 0; p < pa_.size(); ++p) {
+    if (pa_.v[p].allFinite() && pa_.w[p].allFinite()) continue;
     std::ostringstream os;
     os << "step " << ctx.step << ": particle " << p << " has a non-finite velocity or spin";
     throw SimulationError(SimulationError::Kind::NonFinite, ctx.step, static_cast<int>(p), -1, -1, os.str());
@@ -352,10 +340,10 @@ void World::throw_velocity_error(const StepContext& ctx) const {
 }
 
 void World::current_velocities_as_predicted() {
-  vp_ = v_;
-  wp_ = w_;
+  pa_.vp = pa_.v;
+  pa_.wp = pa_.w;
   // Forces evaluated from scratch see the velocities of now, whoever set them.
-  for (auto& f : flags_) f &= static_cast<std::uint8_t>(~(kVelocitySet | kSpinSet));
+  for (auto& f : pa_.flags) f &= static_cast<std::uint8_t>(~(kVelocitySet | kSpinSet));
 }
 
 void World::step() { run(1); }
@@ -368,7 +356,7 @@ void World::stage_forces(StepContext& ctx, bool advance) {
     stage_contact_forces(ctx);
     stage_reduce(ctx);
   }
-  if (!bodies_.empty()) stage_reduce_bodies(ctx);
+  if (!book_.bodies.empty()) stage_reduce_bodies(ctx);
   after_forces(ctx, advance);
 }
 
@@ -399,7 +387,7 @@ void World::run_piece(std::int64_t n_steps) {
   // Between two steps of one run nothing outside changes the state, so the second half kick of a
   // step and the first half of the next are one pass (stage_kick_kick_drift); `next` then already
   // holds the next step's displacements.
-  const bool fuse = bodies_.empty();
+  const bool fuse = book_.bodies.empty();
   bool drifted = false;
   StepContext next;
   for (std::int64_t s = 0; s < n_steps; ++s) {

@@ -29,7 +29,7 @@ namespace admix::dem {
 // summed from stored wrenches in ascending pair order, every other one in place by its own range,
 // also in ascending pair order.
 void World::plan_threads(const StepContext& ctx) {
-  const std::size_t n = x_.size();
+  const std::size_t n = pa_.size();
   const std::size_t np = list_.size();
   const auto R = static_cast<std::size_t>(std::max(ctx.threads, 1));
   if (!plan_.stale && plan_.ranges() == R && plan_.n_particles == n && plan_.n_pairs == np) return;
@@ -43,8 +43,8 @@ void World::plan_threads(const StepContext& ctx) {
     double c = particle_cost + kPairCost * (off[p + 1] - off[p]);
     for (int k = off[p]; k < off[p + 1]; ++k) {
       const auto j = u(partner[k]);
-      const double rs = r_[p] + r_[j];
-      if (hist[k].touching || (x_[j] - x_[p]).squaredNorm() < rs * rs) c += kTouchCost;
+      const double rs = pa_.r[p] + pa_.r[j];
+      if (hist[k].touching || (pa_.x[j] - pa_.x[p]).squaredNorm() < rs * rs) c += kTouchCost;
     }
     return c;
   };
@@ -80,7 +80,9 @@ void World::plan_threads(const StepContext& ctx) {
   for (std::size_t k = 0; k < np; ++k) {
     const std::uint8_t li = plan_.late[u(list_.owner[k])];
     const std::uint8_t lj = plan_.late[u(partner[k])];
-    plan_.mode[k] = static_cast<std::uint8_t>((li ? 0 : kSumOwner) | (lj ? 0 : kSumPartner) | (li | lj ? kStoreWrench : 0));
+    using P = ThreadPlan;
+    plan_.mode[k] =
+        static_cast<std::uint8_t>((li ? 0 : P::kSumOwner) | (lj ? 0 : P::kSumPartner) | (li | lj ? P::kStoreWrench : 0));
   }
   plan_.n_particles = n;
   plan_.n_pairs = np;
@@ -88,17 +90,17 @@ void World::plan_threads(const StepContext& ctx) {
 }
 
 void World::stage_reduce(StepContext& ctx) {
-  const std::size_t n = x_.size();
+  const std::size_t n = pa_.size();
   const bool walls = !def_.walls.empty();
-  const bool ext = !f_ext_.empty();
+  const bool ext = !pa_.f_ext.empty();
   const bool grav = def_.options.gravity.has_value();
   double max_delta = ctx.max_overlap;
   const Vec3 g = grav ? *def_.options.gravity : Vec3::Zero();
   if (walls || ext || grav) {
     for (std::size_t p = 0; p < n; ++p) {
       if (walls) wall_forces(p, ctx, max_delta);
-      if (ext) f_[p] += f_ext_[p];
-      if (grav && !(flags_[p] & (kFrozen | kRemoved))) f_[p] += m_[p] * g;
+      if (ext) pa_.f[p] += pa_.f_ext[p];
+      if (grav && pa_.live(p)) pa_.f[p] += pa_.m[p] * g;
     }
   }
   ctx.max_overlap = max_delta;
@@ -132,7 +134,7 @@ void merged(const std::vector<T>& a, const std::vector<T>& b, Key key, F&& f) {
 // the velocity check of the kicks. (On an error the run stops; the kicks some particles had by
 // then are not undone.)
 void World::forces_parallel(StepContext& ctx, Kicks kicks, bool advance, StepContext* next) {
-  size_pair_scratch();
+  pairs_.size_for_loop(list_.size());
   plan_threads(ctx);
   if (def_.options.contact_events) size_wall_touch_prev();
   if (kicks != Kicks::None) size_predicted();
@@ -202,7 +204,7 @@ void World::reduce_range(const std::size_t* ids, std::size_t lo, std::size_t hi,
     out.powered[wi].clear();
   }
   if (lo >= hi) return;
-  const bool ext = !f_ext_.empty();
+  const bool ext = !pa_.f_ext.empty();
   const bool grav = def_.options.gravity.has_value();
   const Vec3 g = grav ? *def_.options.gravity : Vec3::Zero();
   const bool events = def_.options.contact_events;
@@ -234,15 +236,15 @@ void World::reduce_range(const std::size_t* ids, std::size_t lo, std::size_t hi,
         const int entry = inc[e];
         const auto k = static_cast<std::size_t>(entry >> 1);
         if (entry & 1) {
-          f -= pair_f_[k];
-          t += pair_tj_[k];
+          f -= pairs_.f[k];
+          t += pairs_.tj[k];
         } else {
-          f += pair_f_[k];
-          t += pair_ti_[k];
+          f += pairs_.f[k];
+          t += pairs_.ti[k];
         }
       }
-      f_[p] = f;
-      t_[p] = t;
+      pa_.f[p] = f;
+      pa_.t[p] = t;
     }
     // The walls within the particle's reach (make_wall_reach): outside it nothing changes, and
     // its power is +0 (record_wall_events_and_work), so only these are visited.
@@ -256,9 +258,9 @@ void World::reduce_range(const std::size_t* ids, std::size_t lo, std::size_t hi,
         return false;
       }
     }
-    const bool live = !(flags_[p] & (kFrozen | kRemoved));
-    if (ext) f_[p] += f_ext_[p];
-    if (grav && live) f_[p] += m_[p] * g;
+    const bool live = pa_.live(p);
+    if (ext) pa_.f[p] += pa_.f_ext[p];
+    if (grav && live) pa_.f[p] += pa_.m[p] * g;
     if (reach == 0) return true;
     for (std::size_t wi = 0; wi < nw; ++wi) {
       if (!all_walls && !((reach >> wi) & 1u)) continue;

@@ -43,9 +43,9 @@ namespace {
 // tangentially only).
 ContactEvent World::wall_event(std::size_t p, std::size_t wi, std::int64_t step, bool begin) const {
   const WallState& ws = wall_now_[wi];
-  const WallGap gap = wall_gap(def_.walls[wi], ws, x_[p], r_[p]);
-  const Vec3 c = x_[p] + (r_[p] - 0.5 * std::max(gap.delta, -r_[p])) * gap.n;
-  const double vn = (v_[p] - ws.surface_velocity(c)).dot(gap.n);
+  const WallGap gap = wall_gap(def_.walls[wi], ws, pa_.x[p], pa_.r[p]);
+  const Vec3 c = pa_.x[p] + (pa_.r[p] - 0.5 * std::max(gap.delta, -pa_.r[p])) * gap.n;
+  const double vn = (pa_.v[p] - ws.surface_velocity(c)).dot(gap.n);
   return ContactEvent{step, static_cast<int>(p), -1 - static_cast<int>(wi), begin, vn};
 }
 
@@ -62,7 +62,7 @@ ContactEvent World::wall_event(std::size_t p, std::size_t wi, std::int64_t step,
 // the next rebuild, as before. A wall that turns about its own axis moves only by rounding.
 void World::make_wall_reach(std::span<const Vec3> x_ref) {
   const std::size_t nw = def_.walls.size();
-  const std::size_t n = x_.size();
+  const std::size_t n = pa_.size();
   wall_reach_margin_ = skin_ + shell_;
   wall_reach_all_ = nw > kReachWalls ? ~std::uint32_t{0} : 0;
   wall_reach_ref_.resize(nw);
@@ -85,8 +85,8 @@ void World::make_wall_reach(std::span<const Vec3> x_ref) {
                                    : nullptr;
     const auto bit = std::uint32_t{1} << wi;
     for (std::size_t p = 0; p < n; ++p) {
-      if (!(flags_[p] & kRemoved)) ref.extent = std::max(ref.extent, (x_ref[p] - ws.point).norm());
-      if (!hist[p].touching && !(prev && prev[p]) && wall_clearly_apart(w, ws, x_ref[p], r_[p], wall_reach_margin_))
+      if (!(pa_.flags[p] & kRemoved)) ref.extent = std::max(ref.extent, (x_ref[p] - ws.point).norm());
+      if (!hist[p].touching && !(prev && prev[p]) && wall_clearly_apart(w, ws, x_ref[p], pa_.r[p], wall_reach_margin_))
         continue;
       wall_reach_[p] |= bit;
       list.push_back(static_cast<int>(p));
@@ -118,16 +118,18 @@ void World::check_wall_reach(const StepContext& ctx) {
                                         double& max_delta) {
   ContactHistory& h = wall_hist_[wi][p];
   const WallState& ws = wall_now_[wi];
-  if (wall_clearly_apart(def_.walls[wi], ws, x_[p], r_[p]) && !h.touching) return;
-  const WallGap g = wall_gap(def_.walls[wi], ws, x_[p], r_[p]);
+  if (wall_clearly_apart(def_.walls[wi], ws, pa_.x[p], pa_.r[p]) && !h.touching) return;
+  const WallGap g = wall_gap(def_.walls[wi], ws, pa_.x[p], pa_.r[p]);
   if (g.delta < 0.0 && !h.touching) return;
   const PairModel& mod = wall_model(wi, p);
-  const double li = r_[p] - 0.5 * g.delta;
-  const Vec3 contact_point = x_[p] + li * g.n;
+  const double li = pa_.r[p] - 0.5 * g.delta;
+  const Vec3 contact_point = pa_.x[p] + li * g.n;
   // v_rel = v_surface - (v_p + w_p x l_i n): the PairMotion form with wsum = l_i w_p.
   const Vec3 v_wall = ws.surface_velocity(contact_point);
-  const PairMotion kin{.dv = real3(v_wall - v_[p]), .wsum = real3(li * w_[p]), .w_rel = real3(w_[p] - ws.omega)};
-  const PairMotion damp{.dv = real3(v_wall - vp_[p]), .wsum = real3(li * wp_[p]), .w_rel = real3(wp_[p] - ws.omega)};
+  const PairMotion kin{
+      .dv = real3(v_wall - pa_.v[p]), .wsum = real3(li * pa_.w[p]), .w_rel = real3(pa_.w[p] - ws.omega)};
+  const PairMotion damp{
+      .dv = real3(v_wall - pa_.vp[p]), .wsum = real3(li * pa_.wp[p]), .w_rel = real3(pa_.wp[p] - ws.omega)};
   const ContactResult res = with_law(mod.cs.law.kind, [&](auto law) {
     return contact_step<decltype(law)>(mod.pm, mod.cs, g.delta, real3(g.n), kin, damp, ctx.dt, h);
   });
@@ -152,13 +154,13 @@ void World::check_wall_reach(const StepContext& ctx) {
   }
   wall_f_[wi][p] = res.force_on_i;
   if (g.delta > max_delta) max_delta = g.delta;
-  f_[p] += res.force_on_i;
-  t_[p] += tq;
+  pa_.f[p] += res.force_on_i;
+  pa_.t[p] += tq;
 }
 
 // The walls within the particle's reach, in ascending order (the order of its force sums).
 void World::wall_forces(std::size_t p, StepContext& ctx, double& max_delta) {
-  if (flags_[p] & (kFrozen | kRemoved)) return;
+  if (!pa_.live(p)) return;
   const std::size_t nw = def_.walls.size();
   const std::uint32_t reach = nw > kReachWalls ? ~std::uint32_t{0} : wall_reach_[p] | wall_reach_all_;
   if (reach == 0) return;
@@ -178,7 +180,7 @@ void World::record_pair_events(const StepContext& ctx) { collect_pair_events(0, 
 // The begin and end events of pairs [kb, ke), in pair order, appended to `out`.
 void World::collect_pair_events(std::size_t kb, std::size_t ke, const StepContext& ctx, std::vector<ContactEvent>& out) {
   const ContactHistory* hist = list_.history.data();
-  std::uint8_t* prev = pair_touch_prev_.data();
+  std::uint8_t* prev = pairs_.touch_prev.data();
   for (std::size_t k = kb; k < ke; ++k) {
     const std::uint8_t t = hist[k].touching ? 1 : 0;
     if (t == prev[k]) continue;
@@ -188,14 +190,14 @@ void World::collect_pair_events(std::size_t kb, std::size_t ke, const StepContex
     if (!(track_[i] | track_[j])) continue;
     // The rotation of a sphere about its own centre moves its surface tangentially only, so the
     // normal speed at the contact point is that of the centres (of the sub-sphere for a body).
-    const double vn = (v_[i] - v_[j]).dot(pair_n_[k]);
+    const double vn = (pa_.v[i] - pa_.v[j]).dot(pairs_.n[k]);
     out.push_back(ContactEvent{ctx.step, static_cast<int>(i), static_cast<int>(j), t != 0, vn});
   }
 }
 
 void World::size_wall_touch_prev() {
   wall_touch_prev_.resize(def_.walls.size());
-  for (std::vector<std::uint8_t>& prev : wall_touch_prev_) prev.resize(x_.size(), 0);
+  for (std::vector<std::uint8_t>& prev : wall_touch_prev_) prev.resize(pa_.size(), 0);
 }
 
 // Events and powers change only for particles within a wall's reach (make_wall_reach): outside
@@ -204,7 +206,7 @@ void World::size_wall_touch_prev() {
 // the bits of the pass over all particles.
 void World::record_wall_events_and_work(const StepContext& ctx, bool advance) {
   const std::size_t nw = def_.walls.size();
-  const std::size_t n = x_.size();
+  const std::size_t n = pa_.size();
   auto over_reach = [&](std::size_t wi, auto&& visit) __attribute__((always_inline)) {
     if (nw > kReachWalls || (wall_reach_all_ & (std::uint32_t{1} << wi))) {
       for (std::size_t p = 0; p < n; ++p) visit(p);
@@ -233,7 +235,7 @@ void World::record_wall_events_and_work(const StepContext& ctx, bool advance) {
     double power = 0.0;
     const double* pw = wall_power_[wi].data();
     over_reach(wi, [&](std::size_t p) __attribute__((always_inline)) {
-      if (!(flags_[p] & (kFrozen | kRemoved))) power += pw[p];
+      if (pa_.live(p)) power += pw[p];
     });
     wall_work_[wi] += power * ctx.dt;
   }
