@@ -20,9 +20,12 @@ option(ADMIX_NATIVE "Tune for the build machine (-march=native)" OFF)
 add_library(admix_warnings INTERFACE)
 # -Wno-missing-field-initializers: definition structs are filled with designated initializers
 # that rely on default member initializers. -Wno-restrict: GCC 12 false positive
-# in std::string at -O3 (GCC PR105329).
+# in std::string at -O3 (GCC PR105329). -Wno-psabi: GCC notes that a 32-byte vector passed by
+# value in code compiled without AVX has another ABI; the pair loop's four-lane vectors
+# (dem_micro/contact/contact_kernel_pairs.hpp) pass only between always-inlined functions inside
+# its AVX2 build, never across a call, and admix exports no such interface.
 target_compile_options(admix_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local
-                       -Wno-missing-field-initializers -Wno-restrict)
+                       -Wno-missing-field-initializers -Wno-restrict -Wno-psabi)
 if(ADMIX_NATIVE)
   target_compile_options(admix_warnings INTERFACE -march=native)
 endif()

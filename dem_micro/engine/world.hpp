@@ -261,7 +261,8 @@ class World {
   // The same loop compiled for AVX2 (x86-64, chosen at run time; the same bits, world_pair_loop.cpp).
   template <class Law, class Reduction>
   void pair_forces_avx2(StepContext& ctx, std::size_t range);
-  template <class Law, class Reduction>
+  // The loop's body, with pairs evaluated up to kWidth<Wide> at a time (contact_kernel_pairs.hpp).
+  template <class Law, class Reduction, class Wide>
   void pair_forces_body(StepContext& ctx, std::size_t range);
   template <class Reduction>
   void dispatch_pair_loop(StepContext& ctx, std::size_t range);

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <type_traits>
 
 #include <omp.h>
 
@@ -119,9 +120,16 @@ bool cpu_has_avx2() {
 #endif
 }  // namespace
 
+// Four lanes where the default target is AVX2 already (a native build), else two.
+#if defined(__AVX2__)
+using DefaultLanes = Lanes4;
+#else
+using DefaultLanes = Lanes2;
+#endif
+
 template <class Law, class Reduction>
 void World::pair_forces(StepContext& ctx, std::size_t range) {
-  pair_forces_body<Law, Reduction>(ctx, range);
+  pair_forces_body<Law, Reduction, DefaultLanes>(ctx, range);
 }
 
 #if ADMIX_PAIR_LOOP_AVX2
@@ -132,7 +140,7 @@ void World::pair_forces(StepContext& ctx, std::size_t range) {
 // outlined into a function of the default target, whatever the target of its caller.
 template <class Law, class Reduction>
 [[gnu::target("avx2")]] void World::pair_forces_avx2(StepContext& ctx, std::size_t range) {
-  pair_forces_body<Law, Reduction>(ctx, range);
+  pair_forces_body<Law, Reduction, Lanes4>(ctx, range);
 }
 #endif
 
@@ -164,7 +172,7 @@ void World::stage_contact_forces(StepContext& ctx) {
 
 void World::pair_range(StepContext& ctx, std::size_t range) { dispatch_pair_loop<ThreadedStore>(ctx, range); }
 
-template <class Law, class Reduction>
+template <class Law, class Reduction, class Wide>
 [[gnu::always_inline]] inline void World::pair_forces_body(StepContext& ctx, [[maybe_unused]] std::size_t range) {
   const std::size_t np = list_.size();
   const std::size_t n = pa_.size();
@@ -174,9 +182,13 @@ template <class Law, class Reduction>
   // finds its near pairs (within touch distance, or attached) and for them the geometry and the
   // normal law; stage 2 the rest of the law for its active pairs. Stage 1's short bodies keep the
   // divisions of several pairs (the JKR solve) in flight at once; in one loop with the rest of
-  // the law they were serialised behind it. Pairs go through each stage two at a time, one per
-  // lane (contact_kernel_pairs.hpp: the one-pair operations per lane, so the same bits), where two
-  // consecutive pairs of the stage's list share a pair model.
+  // the law they were serialised behind it. Pairs go through stage 1 kWidth<Wide> (four in the
+  // AVX2 loop) or two at a time and through stage 2 two at a time, one per lane
+  // (contact_kernel_pairs.hpp: the one-pair operations per lane, so the same bits at any width),
+  // where that many consecutive pairs of the stage's list share a pair model. Stage 2 at four
+  // lanes holds more live values than the sixteen vector registers (a fifth of its samples were
+  // stack loads and stores) and was no faster on the 3912 impact, 12 % slower on the 478 one;
+  // stage 1 at four lanes keeps twice the square roots and divisions in flight (BENCHMARKS.md).
   constexpr std::size_t kChunk = 256;
   // The wrench of a pair that is not active is zero: it is cleared when the pair leaves the active
   // state (pairs_.state starts as active after a rebuild or restart, so every pair not active at
@@ -201,6 +213,47 @@ template <class Law, class Reduction>
     pairs_.state[k] = kInactive;
     if (std::isnan(delta)) bad = std::min(bad, k);
   };
+  // How many of the pairs ks[q..end) from q on go through a stage together, one per lane: the
+  // widest lane count up to `widest` (four or two) whose pairs are all left and share q's pair
+  // model, else one.
+  auto group_width = [&](const std::uint32_t* ks, std::size_t q, std::size_t end, std::size_t widest)
+                         __attribute__((always_inline)) {
+    const int model = pairs_.model[ks[q]];
+    std::size_t w = 1;
+    while (w < widest && q + w < end && pairs_.model[ks[q + w]] == model) ++w;
+    return w >= widest ? w : (w >= 2 ? std::size_t{2} : std::size_t{1});
+  };
+  // Stage 1 of the near pairs ks[0..W) of one pair model, one per lane (V of W lanes).
+  auto near_lanes = [&](auto width, const std::uint32_t* ks, std::uint32_t* active, std::size_t& na,
+                        std::size_t& bad) __attribute__((always_inline)) {
+    using V = typename decltype(width)::type;
+    constexpr int W = kWidth<V>;
+    std::size_t k[W];
+    std::size_t i[W];
+    std::size_t j[W];
+    ContactHistory* h[W];
+    double* nk[W];
+    for (int l = 0; l < W; ++l) {
+      k[l] = ks[l];
+      i[l] = u(list_.owner[k[l]]);
+      j[l] = u(list_.partner[k[l]]);
+      h[l] = &list_.history[k[l]];
+      nk[l] = pairs_.n[k[l]].data();
+    }
+    const PairModel& mod = models_[u(pairs_.model[k[0]])];
+    const Real3s<V> d = gather3<V>(pairs_.n.data(), k);
+    const V dist = lanes::sqrt(dot(d, d));
+    const V inv = 1.0 / dist;
+    const V delta = (lanes::from<V>([&](int l) { return pa_.r[i[l]]; }) + lanes::from<V>([&](int l) { return pa_.r[j[l]]; })) - dist;
+    scatter3(inv * d, nk);
+    V F_ne{};
+    const MaskOf<V> act = contact_normal_lanes<Law>(mod.pm, mod.cs, delta, h, F_ne);
+    for (int l = 0; l < W; ++l) {
+      pairs_.delta[k[l]] = delta[l];
+      pairs_.fne[k[l]] = F_ne[l];
+    }
+    for (int l = 0; l < W; ++l) settle(k[l], act[l] != 0, delta[l], active, na, bad);
+  };
   // Stage 1 of pairs [kb, ke); returns the number of active pairs written to `active`.
   auto stage1 = [&](std::size_t kb, std::size_t ke, std::uint32_t* active, std::size_t& bad)
                     __attribute__((always_inline)) -> std::size_t {
@@ -223,39 +276,26 @@ template <class Law, class Reduction>
     std::size_t na = 0;
     std::size_t q = 0;
     while (q < nn) {
-      const std::size_t k0 = near[q];
-      const std::size_t i0 = u(list_.owner[k0]);
-      const std::size_t j0 = u(list_.partner[k0]);
-      const PairModel& mod = models_[u(pairs_.model[k0])];
-      if (q + 1 < nn && pairs_.model[near[q + 1]] == pairs_.model[k0]) {
-        const std::size_t k1 = near[q + 1];
-        const std::size_t i1 = u(list_.owner[k1]);
-        const std::size_t j1 = u(list_.partner[k1]);
-        const Real3x2 d = real3x2(pairs_.n[k0], pairs_.n[k1]);
-        const Lanes2 dist = lanes::sqrt(dot(d, d));
-        const Lanes2 inv = 1.0 / dist;
-        const Lanes2 delta = (Lanes2{pa_.r[i0], pa_.r[i1]} + Lanes2{pa_.r[j0], pa_.r[j1]}) - dist;
-        store_lanes(inv * d, pairs_.n[k0], pairs_.n[k1]);
-        Lanes2 F_ne{};
-        const Mask2 act = contact_normal_x2<Law>(mod.pm, mod.cs, delta, list_.history[k0], list_.history[k1], F_ne);
-        pairs_.delta[k0] = delta[0];
-        pairs_.delta[k1] = delta[1];
-        pairs_.fne[k0] = F_ne[0];
-        pairs_.fne[k1] = F_ne[1];
-        settle(k0, act[0] != 0, delta[0], active, na, bad);
-        settle(k1, act[1] != 0, delta[1], active, na, bad);
-        q += 2;
-        continue;
+      const std::size_t w = group_width(near, q, nn, kWidth<Wide>);
+      if (w == 1) {
+        const std::size_t k0 = near[q];
+        const std::size_t i0 = u(list_.owner[k0]);
+        const std::size_t j0 = u(list_.partner[k0]);
+        const PairModel& mod = models_[u(pairs_.model[k0])];
+        const Real3 d = real3(pairs_.n[k0]);
+        const double dist = std::sqrt(dot(d, d));
+        const double inv = 1.0 / dist;
+        const double delta = (pa_.r[i0] + pa_.r[j0]) - dist;
+        pairs_.n[k0] = Vec3(d.x * inv, d.y * inv, d.z * inv);
+        pairs_.delta[k0] = delta;
+        const bool act = contact_normal<Law>(mod.pm, mod.cs, delta, list_.history[k0], pairs_.fne[k0]);
+        settle(k0, act, delta, active, na, bad);
+      } else if (w == 2) {
+        near_lanes(std::type_identity<Lanes2>{}, near + q, active, na, bad);
+      } else {
+        near_lanes(std::type_identity<Wide>{}, near + q, active, na, bad);
       }
-      const Real3 d = real3(pairs_.n[k0]);
-      const double dist = std::sqrt(dot(d, d));
-      const double inv = 1.0 / dist;
-      const double delta = (pa_.r[i0] + pa_.r[j0]) - dist;
-      pairs_.n[k0] = Vec3(d.x * inv, d.y * inv, d.z * inv);
-      pairs_.delta[k0] = delta;
-      const bool act = contact_normal<Law>(mod.pm, mod.cs, delta, list_.history[k0], pairs_.fne[k0]);
-      settle(k0, act, delta, active, na, bad);
-      ++q;
+      q += w;
     }
     return na;
   };
@@ -302,60 +342,67 @@ template <class Law, class Reduction>
     const std::size_t j = u(list_.partner[k]);
     const PairModel& mod = models_[u(pairs_.model[k])];
     pair_finish<Law>(real3(pairs_.n[k]), pw.delta, pairs_.fne[k], motion_of(pa_.v[i], pa_.w[i], pa_.vp[i], pa_.wp[i]),
-                     motion_of(pa_.v[j], pa_.w[j], pa_.vp[j], pa_.wp[j]), pa_.r[i], pa_.r[j], mod.pm, mod.cs, dt,
-                     list_.history[k], pw);
+                     motion_of(pa_.v[j], pa_.w[j], pa_.vp[j], pa_.wp[j]), pa_.r[i], pa_.r[j], mod.pm, mod.cs, dt, list_.history[k], pw);
     return pw;
   };
-  // Two active pairs k0, k1 of one pair model, one per lane.
-  auto two = [&](std::size_t k0, std::size_t k1, PairWrench& p0, PairWrench& p1) __attribute__((always_inline)) {
-    const std::size_t i0 = u(list_.owner[k0]);
-    const std::size_t i1 = u(list_.owner[k1]);
-    const std::size_t j0 = u(list_.partner[k0]);
-    const std::size_t j1 = u(list_.partner[k1]);
-    const PairModel& mod = models_[u(pairs_.model[k0])];
-    ContactHistory& h0 = list_.history[k0];
-    ContactHistory& h1 = list_.history[k1];
-    const Lanes2 delta{pairs_.delta[k0], pairs_.delta[k1]};
-    const Lanes2 li = Lanes2{pa_.r[i0], pa_.r[i1]} - 0.5 * delta;
-    const Lanes2 lj = Lanes2{pa_.r[j0], pa_.r[j1]} - 0.5 * delta;
+  // Stage 2 of the active pairs ks[0..W) of one pair model, one per lane (V of W lanes), each
+  // pair's wrench committed in turn (as the pairs come in the list).
+  auto finish_lanes = [&](auto width, const std::uint32_t* ks, double& max_delta, std::size_t& bad)
+                          __attribute__((always_inline)) {
+    using V = typename decltype(width)::type;
+    constexpr int W = kWidth<V>;
+    std::size_t k[W];
+    std::size_t i[W];
+    std::size_t j[W];
+    ContactHistory* h[W];
+    for (int l = 0; l < W; ++l) {
+      k[l] = ks[l];
+      i[l] = u(list_.owner[k[l]]);
+      j[l] = u(list_.partner[k[l]]);
+      h[l] = &list_.history[k[l]];
+    }
+    const PairModel& mod = models_[u(pairs_.model[k[0]])];
+    const V delta = lanes::from<V>([&](int l) { return pairs_.delta[k[l]]; });
+    const V li = lanes::from<V>([&](int l) { return pa_.r[i[l]]; }) - 0.5 * delta;
+    const V lj = lanes::from<V>([&](int l) { return pa_.r[j[l]]; }) - 0.5 * delta;
     // v_rel = (v_j + w_j x r_j) - (v_i + w_i x r_i) with r_i = l_i n, r_j = -l_j n.
-    const PairMotionx2 kin{.dv = real3x2(pa_.v[j0], pa_.v[j1]) - real3x2(pa_.v[i0], pa_.v[i1]),
-                           .wsum = lj * real3x2(pa_.w[j0], pa_.w[j1]) + li * real3x2(pa_.w[i0], pa_.w[i1]),
-                           .w_rel = {}};
-    const Real3x2 wp_i = real3x2(pa_.wp[i0], pa_.wp[i1]);
-    const Real3x2 wp_j = real3x2(pa_.wp[j0], pa_.wp[j1]);
-    const PairMotionx2 damp{.dv = real3x2(pa_.vp[j0], pa_.vp[j1]) - real3x2(pa_.vp[i0], pa_.vp[i1]),
-                            .wsum = lj * wp_j + li * wp_i,
-                            .w_rel = wp_i - wp_j};
-    const Real3x2 nv = real3x2(pairs_.n[k0], pairs_.n[k1]);
-    const PairForcesx2 law = contact_finish_x2<Law>(
-        mod.pm, mod.cs, nv, Lanes2{pairs_.fne[k0], pairs_.fne[k1]}, Lanes2{h0.a, h1.a}, Lanes2{h0.s, h1.s},
-        real3x2(h0.xi, h1.xi), kin, damp, dt);
-    store_lanes(law.xi, h0.xi, h1.xi);
-    const Real3x2 nxf = cross(nv, law.force_on_i);
-    store_lanes(law.force_on_i, p0.f, p1.f);
-    store_lanes(li * nxf + law.rolling_torque_on_i, p0.ti, p1.ti);
-    store_lanes(lj * nxf - law.rolling_torque_on_i, p0.tj, p1.tj);
-    p0.delta = delta[0];
-    p1.delta = delta[1];
+    const PairMotions<V> kin{.dv = gather3<V>(pa_.v.data(), j) - gather3<V>(pa_.v.data(), i),
+                             .wsum = lj * gather3<V>(pa_.w.data(), j) + li * gather3<V>(pa_.w.data(), i),
+                             .w_rel = {}};
+    const Real3s<V> wp_i = gather3<V>(pa_.wp.data(), i);
+    const Real3s<V> wp_j = gather3<V>(pa_.wp.data(), j);
+    const PairMotions<V> damp{.dv = gather3<V>(pa_.vp.data(), j) - gather3<V>(pa_.vp.data(), i),
+                              .wsum = lj * wp_j + li * wp_i,
+                              .w_rel = wp_i - wp_j};
+    const Real3s<V> nv = gather3<V>(pairs_.n.data(), k);
+    const double* xi_old[W];
+    for (int l = 0; l < W; ++l) xi_old[l] = h[l]->xi.data();
+    const PairForcesLanes<V> law = contact_finish_lanes<Law>(
+        mod.pm, mod.cs, nv, lanes::from<V>([&](int l) { return pairs_.fne[k[l]]; }),
+        lanes::from<V>([&](int l) { return h[l]->a; }), lanes::from<V>([&](int l) { return h[l]->s; }),
+        gather3<V>(xi_old), kin, damp, dt);
+    double* xi_new[W];
+    for (int l = 0; l < W; ++l) xi_new[l] = h[l]->xi.data();
+    scatter3(law.xi, xi_new);
+    const Real3s<V> nxf = cross(nv, law.force_on_i);
+    const Real3s<V> ti = li * nxf + law.rolling_torque_on_i;
+    const Real3s<V> tj = lj * nxf - law.rolling_torque_on_i;
+    for (int l = 0; l < W; ++l) {
+      commit(k[l], PairWrench{.f = lane(law.force_on_i, l), .ti = lane(ti, l), .tj = lane(tj, l), .delta = delta[l]},
+             max_delta, bad);
+    }
   };
   auto stage2 = [&](const std::uint32_t* active, std::size_t na, double& max_delta, std::size_t& bad)
                     __attribute__((always_inline)) {
     std::size_t q = 0;
     while (q < na) {
-      const std::size_t k0 = active[q];
-      if (q + 1 < na && pairs_.model[active[q + 1]] == pairs_.model[k0]) {
-        const std::size_t k1 = active[q + 1];
-        PairWrench p0;
-        PairWrench p1;
-        two(k0, k1, p0, p1);
-        commit(k0, p0, max_delta, bad);
-        commit(k1, p1, max_delta, bad);
-        q += 2;
-        continue;
+      const std::size_t w = group_width(active, q, na, 2);
+      if (w == 1) {
+        commit(active[q], one(active[q]), max_delta, bad);
+      } else {
+        finish_lanes(std::type_identity<Lanes2>{}, active + q, max_delta, bad);
       }
-      commit(k0, one(k0), max_delta, bad);
-      ++q;
+      q += w;
     }
   };
   // Both stages of the chunk of pairs [kb, ke) (at most kChunk); returns its lowest bad pair (np: none).

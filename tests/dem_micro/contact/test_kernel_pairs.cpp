@@ -1,10 +1,11 @@
 // SPDX-License-Identifier: MIT
-// The two-pair kernel (contact_kernel_pairs.hpp) against the one-pair kernel (contact_finish,
+// The kernel over two and four pairs at once (contact_kernel_pairs.hpp; four lanes in code compiled
+// for AVX2, on processors that have it) against the one-pair kernel (contact_finish,
 // contact_kernel.hpp), bit for bit, for every law: forces, rolling torques and the new tangential
 // displacement of each lane, over random contacts that reach every branch of the law (sticking and
 // sliding, rolling and below the rolling threshold, the rotation's series and its exact form for a
 // normal turned by a large angle, a new contact with xi = 0, frictionless and rolling-free pairs);
-// and the first stage (contact_normal_x2 against contact_normal): touch state, normal force and
+// and the first stage (contact_normal_lanes against contact_normal): touch state, normal force and
 // the contact radius of each lane over new, attached, breaking and cold-started contacts.
 #include <gtest/gtest.h>
 
@@ -74,8 +75,9 @@ class PairKernel : public ::testing::Test {
     return l;
   }
 
-  template <class Law>
-  void compare(ContactLawKind kind, double mu_s, double mu_r, Tally& t) {
+  template <class Law, class V>
+  [[gnu::always_inline]] void compare_lanes(ContactLawKind kind, double mu_s, double mu_r, Tally& t) {
+    constexpr int W = kWidth<V>;
     Material m;
     m.sliding_friction = mu_s;
     m.rolling_friction = mu_r;
@@ -84,53 +86,75 @@ class PairKernel : public ::testing::Test {
     const ContactScale cs = make_contact_scale(pm, 1.25e-6, 4.9e-14);
     const double dt = 5e-9;
     for (int trial = 0; trial < 400; ++trial) {
-      Lane l[2] = {draw(t), draw(t)};
-      ContactHistory h[2] = {l[0].h, l[1].h};
-      PairForces one[2];
-      for (int k = 0; k < 2; ++k) {
+      Lane l[W];
+      ContactHistory h[W];
+      PairForces one[W];
+      for (int k = 0; k < W; ++k) {
+        l[k] = draw(t);
+        h[k] = l[k].h;
         one[k] = contact_finish<Law>(pm, cs, l[k].n, l[k].F_ne, l[k].kin, l[k].damp, dt, h[k]);
         (one[k].sliding ? t.sliding : t.sticking) += 1;
         (dot(one[k].rolling_torque_on_i, one[k].rolling_torque_on_i) > 0.0 ? t.rolling : t.not_rolling) += 1;
       }
-      auto both = [&](auto field) {
-        return Real3x2{Lanes2{field(l[0]).x, field(l[1]).x}, Lanes2{field(l[0]).y, field(l[1]).y},
-                       Lanes2{field(l[0]).z, field(l[1]).z}};
+      auto all = [&](auto field) __attribute__((always_inline)) {
+        return Real3s<V>{lanes::from<V>([&](int k) { return field(l[k]).x; }),
+                         lanes::from<V>([&](int k) { return field(l[k]).y; }),
+                         lanes::from<V>([&](int k) { return field(l[k]).z; })};
       };
-      const PairMotionx2 kin{.dv = both([](const Lane& q) { return q.kin.dv; }),
-                             .wsum = both([](const Lane& q) { return q.kin.wsum; }),
-                             .w_rel = both([](const Lane& q) { return q.kin.w_rel; })};
-      const PairMotionx2 damp{.dv = both([](const Lane& q) { return q.damp.dv; }),
-                              .wsum = both([](const Lane& q) { return q.damp.wsum; }),
-                              .w_rel = both([](const Lane& q) { return q.damp.w_rel; })};
-      const PairForcesx2 two = contact_finish_x2<Law>(
-          pm, cs, both([](const Lane& q) { return q.n; }), Lanes2{l[0].F_ne, l[1].F_ne}, Lanes2{l[0].h.a, l[1].h.a},
-          Lanes2{l[0].h.s, l[1].h.s}, real3x2(l[0].h.xi, l[1].h.xi), kin, damp, dt);
-      for (int k = 0; k < 2; ++k) {
-        ASSERT_TRUE(same_bits(lane(two.force_on_i, k), one[k].force_on_i)) << "law " << contact_law_name(kind) << ", trial " << trial << ", lane " << k;
-        ASSERT_TRUE(same_bits(lane(two.rolling_torque_on_i, k), one[k].rolling_torque_on_i)) << "trial " << trial;
-        ASSERT_TRUE(same_bits(lane(two.xi, k), real3(h[k].xi))) << "trial " << trial;
+      const PairMotions<V> kin{.dv = all([](const Lane& q) { return q.kin.dv; }),
+                               .wsum = all([](const Lane& q) { return q.kin.wsum; }),
+                               .w_rel = all([](const Lane& q) { return q.kin.w_rel; })};
+      const PairMotions<V> damp{.dv = all([](const Lane& q) { return q.damp.dv; }),
+                                .wsum = all([](const Lane& q) { return q.damp.wsum; }),
+                                .w_rel = all([](const Lane& q) { return q.damp.w_rel; })};
+      const double* xi[W];
+      for (int k = 0; k < W; ++k) xi[k] = l[k].h.xi.data();
+      const PairForcesLanes<V> lanes = contact_finish_lanes<Law>(
+          pm, cs, all([](const Lane& q) { return q.n; }), lanes::from<V>([&](int k) { return l[k].F_ne; }),
+          lanes::from<V>([&](int k) { return l[k].h.a; }), lanes::from<V>([&](int k) { return l[k].h.s; }),
+          gather3<V>(xi), kin, damp, dt);
+      for (int k = 0; k < W; ++k) {
+        ASSERT_TRUE(same_bits(lane(lanes.force_on_i, k), one[k].force_on_i))
+            << W << " lanes, law " << contact_law_name(kind) << ", trial " << trial << ", lane " << k;
+        ASSERT_TRUE(same_bits(lane(lanes.rolling_torque_on_i, k), one[k].rolling_torque_on_i)) << "trial " << trial;
+        ASSERT_TRUE(same_bits(lane(lanes.xi, k), real3(h[k].xi))) << "trial " << trial;
       }
     }
   }
+  // Every law and friction setting at width V; every branch must have been reached (else the
+  // comparison proves less than it claims).
+  template <class V>
+  [[gnu::always_inline]] void compare_every_law() {
+    Tally t;
+    compare_lanes<JkrLaw, V>(ContactLawKind::Jkr, 0.5, 0.05, t);
+    compare_lanes<DmtLaw, V>(ContactLawKind::Dmt, 0.5, 0.05, t);
+    compare_lanes<HertzLaw, V>(ContactLawKind::HertzMindlin, 0.5, 0.05, t);
+    compare_lanes<LinearLaw, V>(ContactLawKind::LinearSpringDashpot, 0.5, 0.05, t);
+    compare_lanes<AnyLaw, V>(ContactLawKind::Jkr, 0.3, 0.1, t);
+    compare_lanes<JkrLaw, V>(ContactLawKind::Jkr, 0.0, 0.0, t);  // no friction, no rolling resistance
+    EXPECT_GT(t.sliding, 100);
+    EXPECT_GT(t.sticking, 100);
+    EXPECT_GT(t.rolling, 100);
+    EXPECT_GT(t.not_rolling, 100);
+    EXPECT_GT(t.turned, 100);
+    EXPECT_GT(t.fresh, 100);
+  }
+  void compare_two() { compare_every_law<Lanes2>(); }
+#if defined(__x86_64__) && defined(__GNUC__)
+  [[gnu::target("avx2")]] void compare_four() { compare_every_law<Lanes4>(); }
+#endif
 };
 
-TEST_F(PairKernel, TwoPairsGiveTheBitsOfOneEachForEveryLaw) {
-  Tally t;
-  compare<JkrLaw>(ContactLawKind::Jkr, 0.5, 0.05, t);
-  compare<DmtLaw>(ContactLawKind::Dmt, 0.5, 0.05, t);
-  compare<HertzLaw>(ContactLawKind::HertzMindlin, 0.5, 0.05, t);
-  compare<LinearLaw>(ContactLawKind::LinearSpringDashpot, 0.5, 0.05, t);
-  compare<AnyLaw>(ContactLawKind::Jkr, 0.3, 0.1, t);
-  compare<JkrLaw>(ContactLawKind::Jkr, 0.0, 0.0, t);  // no friction, no rolling resistance
-  // Every branch was reached (else the comparison proves less than it claims).
-  EXPECT_GT(t.sliding, 100);
-  EXPECT_GT(t.sticking, 100);
-  EXPECT_GT(t.rolling, 100);
-  EXPECT_GT(t.not_rolling, 100);
-  EXPECT_GT(t.turned, 100);
-  EXPECT_GT(t.fresh, 100);
-}
+TEST_F(PairKernel, TwoPairsGiveTheBitsOfOneEachForEveryLaw) { compare_two(); }
 
+TEST_F(PairKernel, FourPairsGiveTheBitsOfOneEachForEveryLaw) {
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "four lanes run only on processors with AVX2";
+  compare_four();
+#else
+  GTEST_SKIP() << "four lanes run only in the x86-64 AVX2 pair loop";
+#endif
+}
 
 // Counts of the first stage's branches over the trials.
 struct NormalTally {
@@ -169,27 +193,34 @@ class PairNormal : public ::testing::Test {
     h.s = g.s;
   }
 
-  template <class Law>
-  void compare(ContactLawKind kind, double gamma, NormalTally& t) {
+  template <class Law, class V>
+  [[gnu::always_inline]] void compare_lanes(ContactLawKind kind, double gamma, NormalTally& t) {
+    constexpr int W = kWidth<V>;
     Material m;
     PairMaterial pm = make_pair_material(m, m, gamma);
     pm.law = kind;
     const ContactScale cs = make_contact_scale(pm, 1.25e-6, 4.9e-14);
     for (int trial = 0; trial < 2000; ++trial) {
-      double delta[2];
-      ContactHistory h1[2];
-      for (int k = 0; k < 2; ++k) draw(pm, cs, delta[k], h1[k], t);
-      ContactHistory h2[2] = {h1[0], h1[1]};
-      double F1[2] = {0.0, 0.0};
-      bool act1[2];
-      for (int k = 0; k < 2; ++k) {
+      double delta[W];
+      ContactHistory h1[W];
+      ContactHistory h2[W];
+      ContactHistory* h2p[W];
+      double F1[W];
+      bool act1[W];
+      for (int k = 0; k < W; ++k) {
+        draw(pm, cs, delta[k], h1[k], t);
+        h2[k] = h1[k];
+        h2p[k] = &h2[k];
+        F1[k] = 0.0;
         act1[k] = contact_normal<Law>(pm, cs, delta[k], h1[k], F1[k]);
         if (!act1[k]) ++t.inactive;
       }
-      Lanes2 F2{};
-      const Mask2 act2 = contact_normal_x2<Law>(pm, cs, Lanes2{delta[0], delta[1]}, h2[0], h2[1], F2);
-      for (int k = 0; k < 2; ++k) {
-        ASSERT_EQ(act2[k] != 0, act1[k]) << "law " << contact_law_name(kind) << ", trial " << trial << ", lane " << k;
+      V F2{};
+      const MaskOf<V> act2 =
+          contact_normal_lanes<Law>(pm, cs, lanes::from<V>([&](int k) { return delta[k]; }), h2p, F2);
+      for (int k = 0; k < W; ++k) {
+        ASSERT_EQ(act2[k] != 0, act1[k]) << W << " lanes, law " << contact_law_name(kind) << ", trial " << trial
+                                         << ", lane " << k;
         if (act1[k]) {
           ASSERT_TRUE(same_bits(F2[k], F1[k])) << "law " << contact_law_name(kind) << ", trial " << trial;
         }
@@ -199,20 +230,35 @@ class PairNormal : public ::testing::Test {
       }
     }
   }
+  template <class V>
+  [[gnu::always_inline]] void compare_every_law() {
+    NormalTally t;
+    compare_lanes<JkrLaw, V>(ContactLawKind::Jkr, 0.02, t);
+    compare_lanes<JkrLaw, V>(ContactLawKind::Jkr, 0.0, t);  // Gamma = 0: Hertz
+    compare_lanes<DmtLaw, V>(ContactLawKind::Dmt, 0.02, t);
+    compare_lanes<HertzLaw, V>(ContactLawKind::HertzMindlin, 0.0, t);
+    compare_lanes<LinearLaw, V>(ContactLawKind::LinearSpringDashpot, 0.0, t);
+    compare_lanes<AnyLaw, V>(ContactLawKind::Jkr, 0.02, t);
+    EXPECT_GT(t.fresh, 1000);
+    EXPECT_GT(t.warm, 1000);
+    EXPECT_GT(t.cold, 1000);
+    EXPECT_GT(t.inactive, 1000);
+  }
+  void compare_two() { compare_every_law<Lanes2>(); }
+#if defined(__x86_64__) && defined(__GNUC__)
+  [[gnu::target("avx2")]] void compare_four() { compare_every_law<Lanes4>(); }
+#endif
 };
 
-TEST_F(PairNormal, TwoPairsGiveTheBitsOfOneEachForEveryLaw) {
-  NormalTally t;
-  compare<JkrLaw>(ContactLawKind::Jkr, 0.02, t);
-  compare<JkrLaw>(ContactLawKind::Jkr, 0.0, t);  // Gamma = 0: Hertz
-  compare<DmtLaw>(ContactLawKind::Dmt, 0.02, t);
-  compare<HertzLaw>(ContactLawKind::HertzMindlin, 0.0, t);
-  compare<LinearLaw>(ContactLawKind::LinearSpringDashpot, 0.0, t);
-  compare<AnyLaw>(ContactLawKind::Jkr, 0.02, t);
-  EXPECT_GT(t.fresh, 1000);
-  EXPECT_GT(t.warm, 1000);
-  EXPECT_GT(t.cold, 1000);
-  EXPECT_GT(t.inactive, 1000);
+TEST_F(PairNormal, TwoPairsGiveTheBitsOfOneEachForEveryLaw) { compare_two(); }
+
+TEST_F(PairNormal, FourPairsGiveTheBitsOfOneEachForEveryLaw) {
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "four lanes run only on processors with AVX2";
+  compare_four();
+#else
+  GTEST_SKIP() << "four lanes run only in the x86-64 AVX2 pair loop";
+#endif
 }
 
 }  // namespace
