@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The engine's time step (dem_micro/engine/world.hpp, WorldOptions): the Rayleigh, adhesive-
+// The engine's time step (WorldOptions, dem_micro/engine/world_def.hpp): the Rayleigh, adhesive-
 // stroke and Hertz-contact bounds against their formulas, the expected relative speed from the
 // initial state and the walls, the bound reported, the refusals, and the energy check that flags
 // (or with Fail stops) an undriven run that gains energy.
