@@ -92,8 +92,6 @@ struct Real3s {
   V y;
   V z;
 };
-using Real3x2 = Real3s<Lanes2>;
-using Real3x4 = Real3s<Lanes4>;
 
 // The 3-vectors p[l] (three consecutive doubles each) in lanes: (x, y) of each in one load, then
 // shuffles, z in scalars (two lanes: six instructions for six doubles).
@@ -112,13 +110,7 @@ template <class V>
             Lanes4{p[0][2], p[1][2], p[2][2], p[3][2]}};
   }
 }
-// Two-lane forms from two 3-vectors.
-[[gnu::always_inline]] inline Real3x2 real3x2(const double* a, const double* b) {
-  const double* p[2] = {a, b};
-  return gather3<Lanes2>(p);
-}
-[[gnu::always_inline]] inline Real3x2 real3x2(const Vec3& a, const Vec3& b) { return real3x2(a.data(), b.data()); }
-// The 3-vectors of v[idx[l]] (or v[l] without idx) in lanes.
+// The 3-vectors v[idx[l]] in lanes.
 template <class V, class Vec>
 [[gnu::always_inline]] inline Real3s<V> gather3(const Vec* v, const std::size_t* idx) {
   const double* p[kWidth<V>];
@@ -135,12 +127,6 @@ template <class V>
     out[l][2] = v.z[l];
   }
 }
-[[gnu::always_inline]] inline void store_lanes(const Real3x2& v, double* a, double* b) {
-  double* out[2] = {a, b};
-  scatter3(v, out);
-}
-[[gnu::always_inline]] inline void store_lanes(const Real3x2& v, Vec3& a, Vec3& b) { store_lanes(v, a.data(), b.data()); }
-[[gnu::always_inline]] inline void store_lanes(const Real3x2& v, Real3& a, Real3& b) { store_lanes(v, &a.x, &b.x); }
 template <class V>
 [[gnu::always_inline]] inline Real3 lane(const Real3s<V>& a, int l) {
   return {a.x[l], a.y[l], a.z[l]};
@@ -191,7 +177,6 @@ struct PairMotions {
   Real3s<V> wsum;
   Real3s<V> w_rel;
 };
-using PairMotionx2 = PairMotions<Lanes2>;
 
 // contact_finish's results, one pair per lane, with the new tangential displacement of each (to
 // be stored in its history).
@@ -201,7 +186,6 @@ struct PairForcesLanes {
   Real3s<V> rolling_torque_on_i;
   Real3s<V> xi;
 };
-using PairForcesx2 = PairForcesLanes<Lanes2>;
 
 namespace detail {
 
@@ -310,13 +294,6 @@ template <class Law, class V>
   }
   return lanes::mask<V>(act);
 }
-// The two-lane form with two histories.
-template <class Law>
-[[gnu::always_inline]] inline Mask2 contact_normal_x2(const PairMaterial& pm, const ContactScale& cs, Lanes2 delta,
-                                                      ContactHistory& h0, ContactHistory& h1, Lanes2& F_ne) {
-  ContactHistory* h[2] = {&h0, &h1};
-  return contact_normal_lanes<Law>(pm, cs, delta, h, F_ne);
-}
 
 // contact_finish<Law> for active contacts of one pair model (pm, cs), one per lane: normal n,
 // elastic force F_ne, contact radius a (s = sqrt(a)) and tangential displacement xi of the last
@@ -370,14 +347,6 @@ template <class Law, class V>
     }
   }
   return r;
-}
-// The two-lane form.
-template <class Law>
-[[gnu::always_inline]] inline PairForcesx2 contact_finish_x2(const PairMaterial& pm, const ContactScale& cs,
-                                                             const Real3x2& n, Lanes2 F_ne, Lanes2 a, Lanes2 s,
-                                                             const Real3x2& xi_old, const PairMotionx2& kin,
-                                                             const PairMotionx2& damp, double dt) {
-  return contact_finish_lanes<Law>(pm, cs, n, F_ne, a, s, xi_old, kin, damp, dt);
 }
 
 }  // namespace admix::dem
