@@ -68,6 +68,24 @@ template <class Law>
   a.z() -= b.z;
 }
 
+// The listed pairs ks[0..W) that go through a stage together, one per lane: pair, owner and
+// partner indices and the pair's history.
+template <int W>
+struct LanePairs {
+  std::size_t k[W];
+  std::size_t i[W];
+  std::size_t j[W];
+  ContactHistory* h[W];
+  [[gnu::always_inline]] LanePairs(const std::uint32_t* ks, NeighborList& list) {
+    for (int l = 0; l < W; ++l) {
+      k[l] = ks[l];
+      i[l] = static_cast<std::size_t>(list.owner[k[l]]);
+      j[l] = static_cast<std::size_t>(list.partner[k[l]]);
+      h[l] = &list.history[k[l]];
+    }
+  }
+};
+
 // The force is checked here (naming the contact); a non-finite torque can only come from a
 // non-finite spin, which the velocity check of the second half kick reports by particle.
 inline bool wrench_finite(const PairWrench& w) { return std::isfinite(w.f.x + w.f.y + w.f.z); }
@@ -221,33 +239,27 @@ template <class Law, class Reduction, class Wide>
     const int model = pairs_.model[ks[q]];
     std::size_t w = 1;
     while (w < widest && q + w < end && pairs_.model[ks[q + w]] == model) ++w;
-    return w >= widest ? w : (w >= 2 ? std::size_t{2} : std::size_t{1});
+    return w == widest ? w : std::min(w, std::size_t{2});
   };
   // Stage 1 of the near pairs ks[0..W) of one pair model, one per lane (V of W lanes).
   auto near_lanes = [&](auto width, const std::uint32_t* ks, std::uint32_t* active, std::size_t& na,
                         std::size_t& bad) __attribute__((always_inline)) {
     using V = typename decltype(width)::type;
     constexpr int W = kWidth<V>;
-    std::size_t k[W];
-    std::size_t i[W];
-    std::size_t j[W];
-    ContactHistory* h[W];
+    const LanePairs<W> lp(ks, list_);
+    const std::size_t* k = lp.k;
     double* nk[W];
-    for (int l = 0; l < W; ++l) {
-      k[l] = ks[l];
-      i[l] = u(list_.owner[k[l]]);
-      j[l] = u(list_.partner[k[l]]);
-      h[l] = &list_.history[k[l]];
-      nk[l] = pairs_.n[k[l]].data();
-    }
+    for (int l = 0; l < W; ++l) nk[l] = pairs_.n[k[l]].data();
     const PairModel& mod = models_[u(pairs_.model[k[0]])];
     const Real3s<V> d = gather3<V>(pairs_.n.data(), k);
     const V dist = lanes::sqrt(dot(d, d));
     const V inv = 1.0 / dist;
-    const V delta = (lanes::from<V>([&](int l) { return pa_.r[i[l]]; }) + lanes::from<V>([&](int l) { return pa_.r[j[l]]; })) - dist;
+    const V r_i = lanes::from<V>([&](int l) { return pa_.r[lp.i[l]]; });
+    const V r_j = lanes::from<V>([&](int l) { return pa_.r[lp.j[l]]; });
+    const V delta = (r_i + r_j) - dist;
     scatter3(inv * d, nk);
     V F_ne{};
-    const MaskOf<V> act = contact_normal_lanes<Law>(mod.pm, mod.cs, delta, h, F_ne);
+    const MaskOf<V> act = contact_normal_lanes<Law>(mod.pm, mod.cs, delta, lp.h, F_ne);
     for (int l = 0; l < W; ++l) {
       pairs_.delta[k[l]] = delta[l];
       pairs_.fne[k[l]] = F_ne[l];
@@ -351,16 +363,11 @@ template <class Law, class Reduction, class Wide>
                           __attribute__((always_inline)) {
     using V = typename decltype(width)::type;
     constexpr int W = kWidth<V>;
-    std::size_t k[W];
-    std::size_t i[W];
-    std::size_t j[W];
-    ContactHistory* h[W];
-    for (int l = 0; l < W; ++l) {
-      k[l] = ks[l];
-      i[l] = u(list_.owner[k[l]]);
-      j[l] = u(list_.partner[k[l]]);
-      h[l] = &list_.history[k[l]];
-    }
+    const LanePairs<W> lp(ks, list_);
+    const std::size_t* k = lp.k;
+    const std::size_t* i = lp.i;
+    const std::size_t* j = lp.j;
+    ContactHistory* const* h = lp.h;
     const PairModel& mod = models_[u(pairs_.model[k[0]])];
     const V delta = lanes::from<V>([&](int l) { return pairs_.delta[k[l]]; });
     const V li = lanes::from<V>([&](int l) { return pa_.r[i[l]]; }) - 0.5 * delta;

@@ -39,8 +39,24 @@ struct Tally {
   int fresh = 0;   // xi = 0
 };
 
-class PairKernel : public ::testing::Test {
+// A fixture whose comparison (Fixture::compare_every_law<V>) runs at two lanes and at four, the
+// four as the AVX2 pair loop compiles them (on x86-64 only where the processor has AVX2).
+template <class Fixture>
+class EveryWidth : public ::testing::Test {
  protected:
+  void compare_two() { static_cast<Fixture*>(this)->template compare_every_law<Lanes2>(); }
+#if defined(__x86_64__) && defined(__GNUC__)
+  [[gnu::target("avx2")]] void compare_four() { static_cast<Fixture*>(this)->template compare_every_law<Lanes4>(); }
+  static bool four_lanes_run() { return __builtin_cpu_supports("avx2"); }
+#else
+  void compare_four() { static_cast<Fixture*>(this)->template compare_every_law<Lanes4>(); }
+  static bool four_lanes_run() { return true; }
+#endif
+};
+
+class PairKernel : public EveryWidth<PairKernel> {
+ protected:
+  friend class EveryWidth<PairKernel>;
   std::mt19937_64 rng{20261221};
   double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); }
   Real3 vec(double scale) { return {uniform(-scale, scale), uniform(-scale, scale), uniform(-scale, scale)}; }
@@ -139,21 +155,13 @@ class PairKernel : public ::testing::Test {
     EXPECT_GT(t.turned, 100);
     EXPECT_GT(t.fresh, 100);
   }
-  void compare_two() { compare_every_law<Lanes2>(); }
-#if defined(__x86_64__) && defined(__GNUC__)
-  [[gnu::target("avx2")]] void compare_four() { compare_every_law<Lanes4>(); }
-#endif
 };
 
 TEST_F(PairKernel, TwoPairsGiveTheBitsOfOneEachForEveryLaw) { compare_two(); }
 
 TEST_F(PairKernel, FourPairsGiveTheBitsOfOneEachForEveryLaw) {
-#if defined(__x86_64__) && defined(__GNUC__)
-  if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "four lanes run only on processors with AVX2";
+  if (!four_lanes_run()) GTEST_SKIP() << "four lanes run only on processors with AVX2";
   compare_four();
-#else
-  GTEST_SKIP() << "four lanes run only in the x86-64 AVX2 pair loop";
-#endif
 }
 
 // Counts of the first stage's branches over the trials.
@@ -164,8 +172,9 @@ struct NormalTally {
   int inactive = 0;  // apart, or broken
 };
 
-class PairNormal : public ::testing::Test {
+class PairNormal : public EveryWidth<PairNormal> {
  protected:
+  friend class EveryWidth<PairNormal>;
   std::mt19937_64 rng{20261222};
   double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); }
 
@@ -244,21 +253,13 @@ class PairNormal : public ::testing::Test {
     EXPECT_GT(t.cold, 1000);
     EXPECT_GT(t.inactive, 1000);
   }
-  void compare_two() { compare_every_law<Lanes2>(); }
-#if defined(__x86_64__) && defined(__GNUC__)
-  [[gnu::target("avx2")]] void compare_four() { compare_every_law<Lanes4>(); }
-#endif
 };
 
 TEST_F(PairNormal, TwoPairsGiveTheBitsOfOneEachForEveryLaw) { compare_two(); }
 
 TEST_F(PairNormal, FourPairsGiveTheBitsOfOneEachForEveryLaw) {
-#if defined(__x86_64__) && defined(__GNUC__)
-  if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "four lanes run only on processors with AVX2";
+  if (!four_lanes_run()) GTEST_SKIP() << "four lanes run only on processors with AVX2";
   compare_four();
-#else
-  GTEST_SKIP() << "four lanes run only in the x86-64 AVX2 pair loop";
-#endif
 }
 
 }  // namespace
